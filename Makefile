@@ -1,0 +1,35 @@
+# The two commands of the README. Both create .venv if missing and install what they need.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+export SDL_VIDEODRIVER ?= dummy
+
+.PHONY: install quickstart test lint type benchmark clean
+
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	# the CPU build on this machine's disk first, so nothing pulls a multi-GB CUDA build
+	$(PY) -m pip install --quiet torch==2.13.0
+	$(PY) -m pip install --quiet -e ".[render,test]"
+	touch $(STAMP)
+
+install: $(STAMP)
+
+quickstart: $(STAMP)
+	$(PY) -m sb3_demos.quickstart
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+
+type: $(STAMP)
+	$(VENV)/bin/mypy
+
+test: lint type
+	$(VENV)/bin/pytest -n 2 --doctest-modules sb3_demos_envs tests
+
+clean:
+	rm -rf $(VENV) logs demos .pytest_cache .mypy_cache

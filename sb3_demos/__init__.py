@@ -1,0 +1,3 @@
+"""Learning from demonstrations for Stable-Baselines3."""
+
+__version__ = "0.1.0"
