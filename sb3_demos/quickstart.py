@@ -32,10 +32,16 @@ def main(argv: list[str] | None = None) -> None:
             successes.append(bool(locals_["info"]["is_success"]))
 
     returns, lengths = evaluate_policy(
-        expert, env, n_eval_episodes=args.episodes, return_episode_rewards=True, callback=record  # type: ignore[arg-type]
+        expert,
+        env,
+        n_eval_episodes=args.episodes,
+        return_episode_rewards=True,
+        callback=record,  # type: ignore[arg-type]
     )
-    print(f"IK expert on {args.env}: success rate {np.mean(successes):.1%} over {args.episodes} episodes, "
-          f"mean return {np.mean(returns):.1f} +/- {np.std(returns):.1f}, episode length {np.mean(lengths):.0f}")
+    print(
+        f"IK expert on {args.env}: success rate {np.mean(successes):.1%} over {args.episodes} episodes, "
+        f"mean return {np.mean(returns):.1f} +/- {np.std(returns):.1f}, episode length {np.mean(lengths):.0f}"
+    )
 
 
 if __name__ == "__main__":

@@ -24,7 +24,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from itertools import pairwise
 
+import numpy as np
 import pymunk
 
 from sb3_demos_envs.layout import ArenaLayout
@@ -59,7 +61,7 @@ class PymunkArm:
         self._tip = (0.0, layout.link_lengths[-1])
         self.reset([0.0] * layout.n_joints)
 
-    def reset(self, angles: Sequence[float]) -> None:
+    def reset(self, angles: Sequence[float] | np.ndarray) -> None:
         """Build a fresh space with the arm at rest at ``angles``.
 
         A new space also discards the impulses pymunk caches for warm starting, so a reset
@@ -97,11 +99,11 @@ class PymunkArm:
             self.zone_shapes.append(zone)
         self.set_angles(angles)
 
-    def set_angles(self, angles: Sequence[float]) -> None:
+    def set_angles(self, angles: Sequence[float] | np.ndarray) -> None:
         """Place the arm at rest at the given relative joint angles."""
         phi = 0.0
         x, y = self.layout.base
-        for body, angle, length in zip(self.bodies, angles, self.layout.link_lengths):
+        for body, angle, length in zip(self.bodies, angles, self.layout.link_lengths, strict=True):
             phi += float(angle)
             body.angle = phi
             body.position = (x, y)
@@ -112,7 +114,7 @@ class PymunkArm:
     def angles(self) -> list[float]:
         """Relative joint angles, read from the bodies' orientations."""
         absolute = [body.angle for body in self.bodies]
-        return [absolute[0]] + [b - a for a, b in zip(absolute[:-1], absolute[1:])]
+        return [absolute[0]] + [b - a for a, b in pairwise(absolute)]
 
     def points(self) -> list[tuple[float, float]]:
         """Positions of every moving joint and of the end effector (the base excluded)."""
@@ -124,14 +126,14 @@ class PymunkArm:
     def move(self, increments: Sequence[float]) -> None:
         """Execute relative joint increments (radians) with the servo described above."""
         start = self.angles()
-        targets = [a + d for a, d in zip(start, increments)]
+        targets = [a + d for a, d in zip(start, increments, strict=True)]
         n = self.n_substeps
         dt = self.dt
         motors = self.motors
         for k in range(n):
             remaining = (n - k) * dt
             current = self.angles() if k else start
-            for motor, target, angle in zip(motors, targets, current):
+            for motor, target, angle in zip(motors, targets, current, strict=True):
                 # SimpleMotor drives parent.w - child.w to `rate`, hence the sign.
                 motor.rate = (angle - target) / remaining
             self.space.step(dt)

@@ -7,7 +7,8 @@ every step it
    zone (and of the unreachable disc around the base, if the arm has one): the shortest path in
    a visibility graph whose nodes are rings of points around the inflated zones; the straight
    segment is used whenever it is clear. Nothing about the default layout is hard-coded;
-2. moves the end effector at most ``max_cartesian_step`` along that route (past waypoints), solving the inverse kinematics with damped least squares (a regularised
+2. moves the end effector at most ``max_cartesian_step`` along that route (past waypoints),
+   solving the inverse kinematics with damped least squares (a regularised
    Moore-Penrose pseudo-inverse of the Jacobian) iterated on the exact forward kinematics;
 3. shortens the move until no joint needs more than the env's maximum increment, so the end
    effector lands on the planned, zone-free segment.
@@ -106,7 +107,9 @@ class IKExpert:
         angles = np.linspace(0.0, 2 * math.pi, n_ring_nodes, endpoint=False)
         ring = np.stack((np.cos(angles), np.sin(angles)), axis=-1)
         # nodes slightly outside each inflated circle, so chords between neighbours clear it
-        nodes = [c + ring * (r / math.cos(math.pi / n_ring_nodes) * 1.02) for c, r in zip(self._centres, self._radii)]
+        nodes = [
+            c + ring * (r / math.cos(math.pi / n_ring_nodes) * 1.02) for c, r in zip(self._centres, self._radii, strict=True)
+        ]
         candidates = np.concatenate(nodes) if nodes else np.zeros((0, 2))
         from_base = np.linalg.norm(candidates - self._base, axis=-1)
         keep = (from_base <= r_max - 5.0) & (from_base >= r_min + 1.0)
@@ -134,7 +137,10 @@ class IKExpert:
         # obstacles shrink so that neither end point lies inside one (e.g. after a noisy step)
         radii = np.minimum(
             self._radii,
-            0.999 * np.minimum(np.linalg.norm(end_effector - self._centres, axis=-1), np.linalg.norm(target - self._centres, axis=-1)),
+            0.999
+            * np.minimum(
+                np.linalg.norm(end_effector - self._centres, axis=-1), np.linalg.norm(target - self._centres, axis=-1)
+            ),
         )
         ends = np.stack((end_effector, target))
         if (_segment_clearance(ends[:1], ends[1:], self._centres) >= radii).all() or not len(self._nodes):
@@ -189,7 +195,9 @@ class IKExpert:
         n = self.layout.n_joints
         if self.goal_conditioned:
             if not isinstance(observation, dict) or "observation" not in observation or "desired_goal" not in observation:
-                raise ValueError("IKExpert for a goal-conditioned env needs dict observations with 'observation' and 'desired_goal'")
+                raise ValueError(
+                    "IKExpert for a goal-conditioned env needs dict observations with 'observation' and 'desired_goal'"
+                )
             arm = np.asarray(observation["observation"], dtype=np.float64)
             target = np.asarray(observation["desired_goal"], dtype=np.float64)
         else:
@@ -216,5 +224,5 @@ class IKExpert:
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
         """Actions for one observation or a batch, SB3-style; the expert is deterministic."""
         angles, end_effector, target, single = self._parse(observation)
-        actions = np.stack([self.act(q, e, t) for q, e, t in zip(angles, end_effector, target)])
+        actions = np.stack([self.act(q, e, t) for q, e, t in zip(angles, end_effector, target, strict=True)])
         return (actions[0] if single else actions), state

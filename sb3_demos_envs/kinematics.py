@@ -32,7 +32,7 @@ def forward_kinematics(angles: np.ndarray, link_lengths: np.ndarray, base: np.nd
     phi = absolute_angles(angles)
     steps = np.stack((-np.sin(phi), np.cos(phi)), axis=-1) * link_lengths[:, None]
     cumulative = np.cumsum(steps, axis=-2)
-    zero = np.zeros(cumulative.shape[:-2] + (1, 2))
+    zero = np.zeros((*cumulative.shape[:-2], 1, 2))
     return base + np.concatenate((zero, cumulative), axis=-2)
 
 
@@ -44,7 +44,7 @@ def jacobian(angles: np.ndarray, link_lengths: np.ndarray) -> np.ndarray:
     :return: shape ``(..., 2, n_joints)``
 
     >>> import numpy as np
-    >>> jacobian(np.zeros(2), np.array([1.0, 1.0])).tolist()
+    >>> (jacobian(np.zeros(2), np.array([1.0, 1.0])) + 0.0).tolist()
     [[-2.0, -1.0], [0.0, 0.0]]
     """
     phi = absolute_angles(angles)

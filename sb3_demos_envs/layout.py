@@ -127,9 +127,7 @@ class ArenaLayout:
         for _ in range(10_000):
             radius = math.sqrt(rng.uniform(r_min**2, r_max**2))
             angle = rng.uniform(-math.pi, math.pi)
-            point = np.array(
-                [self.base[0] + radius * math.cos(angle), self.base[1] + radius * math.sin(angle)]
-            )
+            point = np.array([self.base[0] + radius * math.cos(angle), self.base[1] + radius * math.sin(angle)])
             inside_arena = 0 <= point[0] <= self.arena_size and 0 <= point[1] <= self.arena_size
             if inside_arena and self.zones_containing(point) == 0:
                 return point

@@ -109,7 +109,7 @@ class ReacherPenaltyEnv(gym.Env[np.ndarray, np.ndarray]):
     * v0: initial version.
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}  # noqa: RUF012 (as gym.Env)
 
     def __init__(
         self,
@@ -162,7 +162,9 @@ class ReacherPenaltyEnv(gym.Env[np.ndarray, np.ndarray]):
         self.arm.set_angles(self.initial_angles)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
         self.observation_space = self._make_observation_space()
-        self.target = np.array(self.fixed_target if self.fixed_target is not None else self.layout.sample_target(np.random.default_rng(0)))
+        self.target = np.array(
+            self.fixed_target if self.fixed_target is not None else self.layout.sample_target(np.random.default_rng(0))
+        )
         self._renderer: Any = None
         self._penalty_steps = 0
         self._read_arm()
@@ -284,8 +286,10 @@ class ReacherPenaltyEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._renderer is None:
             from sb3_demos_envs.rendering import ArenaRenderer
 
-            self._renderer = ArenaRenderer(self.layout, self.reward_spec.target_radius, self.render_mode, self.metadata["render_fps"])
-        points = [self.layout.base] + list(self._points)
+            self._renderer = ArenaRenderer(
+                self.layout, self.reward_spec.target_radius, self.render_mode, self.metadata["render_fps"]
+            )
+        points = [self.layout.base, *self._points]
         return self._renderer.draw(points, tuple(self.target))
 
     def close(self) -> None:

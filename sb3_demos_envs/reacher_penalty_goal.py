@@ -95,7 +95,8 @@ class ReacherPenaltyGoalEnv(ReacherPenaltyEnv):
         desired = np.asarray(desired_goal, dtype=np.float64)
         if achieved.shape != desired.shape or achieved.shape[-1:] != (2,):
             raise ValueError(
-                f"achieved_goal and desired_goal must both have shape (2,) or (batch, 2), got {achieved.shape} and {desired.shape}"
+                "achieved_goal and desired_goal must both have shape (2,) or (batch, 2), "
+                f"got {achieved.shape} and {desired.shape}"
             )
         s = self.layout.scale
         distance = np.linalg.norm(achieved - desired, axis=-1) * s

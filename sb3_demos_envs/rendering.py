@@ -20,9 +20,7 @@ def _import_pygame() -> Any:
     try:
         import pygame
     except ImportError as error:
-        raise ImportError(
-            "rendering the Reacher envs needs pygame: pip install 'sb3-demos[render]'"
-        ) from error
+        raise ImportError("rendering the Reacher envs needs pygame: pip install 'sb3-demos[render]'") from error
     return pygame
 
 
@@ -54,7 +52,7 @@ class ArenaRenderer:
         self.canvas = self.pygame.Surface((size, size))
 
     def _px(self, point: Sequence[float]) -> tuple[int, int]:
-        return int(round(point[0] * self.zoom)), int(round(self.size - point[1] * self.zoom))
+        return round(point[0] * self.zoom), round(self.size - point[1] * self.zoom)
 
     def draw(self, points: Sequence[Sequence[float]], target: Sequence[float]) -> np.ndarray | None:
         """Draw one frame; ``points`` are the base, the joints and the end effector."""

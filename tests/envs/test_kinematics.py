@@ -27,7 +27,8 @@ def test_jacobian_matches_finite_differences(n_joints: int) -> None:
     eps = 1e-6
     numeric = np.stack(
         [
-            (forward_kinematics(q + eps * e, lengths, BASE)[-1] - forward_kinematics(q - eps * e, lengths, BASE)[-1]) / (2 * eps)
+            (forward_kinematics(q + eps * e, lengths, BASE)[-1] - forward_kinematics(q - eps * e, lengths, BASE)[-1])
+            / (2 * eps)
             for e in np.eye(n_joints)
         ],
         axis=-1,

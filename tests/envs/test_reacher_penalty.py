@@ -278,7 +278,16 @@ def test_rendering_without_pygame_names_the_extra(monkeypatch: pytest.MonkeyPatc
 @pytest.mark.parametrize("env_class", [ReacherPenaltyEnv, ReacherPenaltyGoalEnv])
 def test_arguments_table_matches_signature(env_class: type) -> None:
     doc = inspect.getdoc(env_class) or ""
-    for section in ("Description", "Action Space", "Observation Space", "Rewards", "Starting State", "Episode End", "Arguments", "Version History"):
+    for section in (
+        "Description",
+        "Action Space",
+        "Observation Space",
+        "Rewards",
+        "Starting State",
+        "Episode End",
+        "Arguments",
+        "Version History",
+    ):
         assert f"## {section}" in doc
     table = doc.split("## Arguments")[1].split("##")[0]
     documented = re.findall(r"^\| `([^`]+)` \|", table, flags=re.MULTILINE)
