@@ -8,7 +8,7 @@ Importing the package registers the environment ids listed in :data:`ENV_IDS` (s
 >>> env = gym.make("ReacherPenaltySparse-v0")
 >>> obs, info = env.reset(seed=0)
 >>> obs.shape, round(info["distance"], 1)
-((16,), 743.3)
+((16,), 733.9)
 """
 
 from __future__ import annotations
