@@ -16,7 +16,6 @@ import gymnasium as gym
 import numpy as np
 from report import machine, write_section
 
-import sb3_demos_envs
 from sb3_demos_envs import IKExpert
 
 
