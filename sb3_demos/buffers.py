@@ -1,0 +1,211 @@
+"""DDPGfD-style replay buffer: demonstrations kept for the whole run, mixed into every batch."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.type_aliases import ReplayBufferSamples
+from stable_baselines3.common.vec_env import VecNormalize
+
+from sb3_demos.collection import load_demos
+from sb3_demos.demos import DemoDataset
+
+
+class DemoReplayBuffer(ReplayBuffer):
+    """Replay buffer with a separate, permanent demonstration part (DDPGfD without prioritisation).
+
+    The online part is SB3's FIFO storage, unchanged. The demonstrations live in arrays of their
+    own that are never overwritten. Every batch of size ``B`` holds exactly
+    ``round(ratio * B)`` demonstration transitions and ``B - round(ratio * B)`` online ones;
+    the batch size stays ``B``. While the online part is empty every sample is a demonstration
+    (this only happens when ``sample`` is called before any ``add``; SB3 trains after its first
+    rollout). A small online part is sampled with replacement, like SB3 does.
+
+    Demonstration actions are stored scaled to [-1, 1] exactly as SB3 stores agent actions
+    (``policy.scale_action``), observations raw, so a ``VecNormalize`` env normalises both halves
+    at sample time. Time-limit ends are timeouts (values bootstrap), MDP ends are dones.
+
+    Demonstrations are loaded on the first ``add`` or ``sample`` (or by :meth:`load_demos`), so a
+    model can be loaded for inference (``Model.load``, ``rl_zoo3.enjoy``) without the demo file.
+    They are pickled with the buffer (``save_replay_buffer`` / ``rl_zoo3.train -i``).
+
+    :param buffer_size: capacity of the online part
+    :param observation_space: observation space (Box)
+    :param action_space: action space (Box)
+    :param device: PyTorch device
+    :param n_envs: number of parallel environments
+    :param optimize_memory_usage: must be ``False`` (not supported)
+    :param handle_timeout_termination: treat time-limit ends as non-terminal, as SB3 does
+    :param demos: a ``.npz`` path, a recipe dict (see :class:`sb3_demos.collection.DemoRecipe`:
+        collected and cached when the file is missing), or a :class:`~sb3_demos.demos.DemoDataset`
+    :param demo_ratio: fraction of every batch drawn from the demonstrations, in [0, 1]
+    :param demo_ratio_end: if given, the ratio moves linearly from ``demo_ratio`` to this value
+        over ``demo_ratio_decay_steps`` env steps (counted from the transitions added)
+    :param demo_ratio_decay_steps: length of the linear schedule, in env steps
+    :param n_steps: n-step returns on both parts (1: plain one-step targets)
+    :param gamma: discount of the n-step returns; required when ``n_steps > 1`` (the
+        algorithm's ``gamma``), unused otherwise
+    """
+
+    def __init__(
+        self,
+        buffer_size: int,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        device: th.device | str = "auto",
+        n_envs: int = 1,
+        optimize_memory_usage: bool = False,
+        handle_timeout_termination: bool = True,
+        demos: str | Path | dict[str, Any] | DemoDataset | None = None,
+        demo_ratio: float = 0.5,
+        demo_ratio_end: float | None = None,
+        demo_ratio_decay_steps: int = 0,
+        n_steps: int = 1,
+        gamma: float | None = None,
+    ) -> None:
+        if not isinstance(observation_space, spaces.Box):
+            raise TypeError(f"DemoReplayBuffer supports Box observation spaces, got {observation_space}")
+        if not isinstance(action_space, spaces.Box):
+            raise TypeError(f"DemoReplayBuffer supports Box action spaces, got {action_space}")
+        if optimize_memory_usage:
+            raise ValueError("DemoReplayBuffer does not support `optimize_memory_usage=True`")
+        if demos is None:
+            raise ValueError("DemoReplayBuffer needs `demos`: a .npz path or a recipe dict")
+        for name, value in (("demo_ratio", demo_ratio), ("demo_ratio_end", demo_ratio_end)):
+            if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= 1):
+                raise ValueError(f"`{name}` must be a number in [0, 1], got {value!r}")
+        if not isinstance(demo_ratio_decay_steps, int) or demo_ratio_decay_steps < 0:
+            raise ValueError(f"`demo_ratio_decay_steps` must be an integer >= 0, got {demo_ratio_decay_steps!r}")
+        if demo_ratio_end is not None and demo_ratio_decay_steps == 0:
+            raise ValueError("`demo_ratio_end` needs `demo_ratio_decay_steps` > 0")
+        if not isinstance(n_steps, int) or n_steps < 1:
+            raise ValueError(f"`n_steps` must be an integer >= 1, got {n_steps!r}")
+        if n_steps > 1 and (gamma is None or not 0 <= gamma <= 1):
+            raise ValueError("`gamma` in [0, 1] is required with `n_steps` > 1: pass the algorithm's gamma")
+        super().__init__(
+            buffer_size,
+            observation_space,
+            action_space,
+            device=device,
+            n_envs=n_envs,
+            optimize_memory_usage=False,
+            handle_timeout_termination=handle_timeout_termination,
+        )
+        self.demos_spec = demos
+        self.demo_ratio = float(demo_ratio)
+        self.demo_ratio_end = None if demo_ratio_end is None else float(demo_ratio_end)
+        self.demo_ratio_decay_steps = demo_ratio_decay_steps
+        self.n_steps = n_steps
+        self.gamma = gamma
+        self.n_added = 0  # env steps added to the online part
+        self.n_demos = 0
+        self.demo_metadata: dict[str, Any] = {}
+        self._demos_loaded = False
+        self.last_n_demo_samples = 0
+
+    # -- demonstrations ----------------------------------------------------------------------
+    def load_demos(self) -> None:
+        """Load (or collect) the demonstrations now; idempotent.
+
+        They are appended as rows ``buffer_size:`` of SB3's own storage arrays (the same
+        transition in every env column), which SB3's FIFO writes never reach; one index then
+        gathers a mixed batch.
+        """
+        if self._demos_loaded:
+            return
+        dataset = load_demos(self.demos_spec)
+        dataset.check_spaces(self.observation_space, self.action_space)
+        assert isinstance(dataset.observations, np.ndarray) and isinstance(dataset.next_observations, np.ndarray)
+        low, high = self.action_space.low, self.action_space.high  # type: ignore[attr-defined]
+        scaled_actions = 2.0 * (dataset.actions.reshape(len(dataset), -1) - low) / (high - low) - 1.0
+        timeouts = dataset.truncated & ~dataset.terminated
+        if not self.handle_timeout_termination:  # then SB3 treats time-limit ends as terminal: same here
+            timeouts = np.zeros_like(timeouts)
+        demo_part = {
+            "observations": dataset.observations.reshape(-1, *self.obs_shape),
+            "next_observations": dataset.next_observations.reshape(-1, *self.obs_shape),
+            "actions": scaled_actions,
+            "rewards": dataset.rewards,
+            "dones": dataset.terminated | dataset.truncated,
+            "timeouts": timeouts,
+        }
+        for name, values in demo_part.items():
+            online = getattr(self, name)[: self.buffer_size]
+            demo = np.broadcast_to(values.astype(online.dtype)[:, None], (len(dataset), *online.shape[1:]))
+            setattr(self, name, np.concatenate((online, demo)))
+        self.n_demos = len(dataset)
+        self.demo_metadata = dataset.metadata
+        self._demos_loaded = True
+
+    def demo_part(self, name: str) -> np.ndarray:
+        """The stored demonstrations of one field (``observations``, ``actions``, ...), env column 0."""
+        return getattr(self, name)[self.buffer_size : self.buffer_size + self.n_demos, 0]
+
+    def current_demo_ratio(self) -> float:
+        if self.demo_ratio_end is None:
+            return self.demo_ratio
+        progress = min(1.0, self.n_added / self.demo_ratio_decay_steps)
+        return self.demo_ratio + progress * (self.demo_ratio_end - self.demo_ratio)
+
+    # -- SB3 buffer interface ----------------------------------------------------------------
+    def add(self, *args: Any, **kwargs: Any) -> None:
+        self.load_demos()
+        super().add(*args, **kwargs)
+        self.n_added += self.n_envs
+
+    def sample(self, batch_size: int, env: VecNormalize | None = None) -> ReplayBufferSamples:
+        self.load_demos()
+        online_size = self.buffer_size if self.full else self.pos
+        n_demo = batch_size if online_size == 0 else round(self.current_demo_ratio() * batch_size)
+        if n_demo > 0 and self.n_demos == 0:
+            raise ValueError("the demonstration part is empty")
+        self.last_n_demo_samples = n_demo
+        n_online = batch_size - n_demo
+        # uniform rows of both parts from one draw of the global generator (seeded by SB3);
+        # cheaper than two np.random.randint calls, which dominate the cost of a small batch
+        uniform = np.random.random(batch_size)
+        uniform[:n_online] *= online_size
+        uniform[n_online:] *= self.n_demos
+        rows = uniform.astype(np.int64)
+        rows[n_online:] += self.buffer_size
+        if self.n_steps == 1:
+            return self._get_samples(rows, env=env)  # SB3's own one-step gather
+        return self._get_n_step_samples(rows, n_online, env)
+
+    def _get_n_step_samples(self, rows: np.ndarray, n_online: int, env: VecNormalize | None) -> ReplayBufferSamples:
+        """n-step returns, as SB3's ``NStepReplayBuffer`` computes them, on both parts.
+
+        Online windows wrap around the FIFO and stop at the newest transition; demonstration
+        windows stop at their episode's end, which always lies inside the demo rows.
+        """
+        assert self.gamma is not None
+        cols = np.random.randint(0, self.n_envs, size=len(rows))
+        steps = np.arange(self.n_steps)
+        window = rows[:, None] + steps
+        window[:n_online] %= self.buffer_size
+        window[n_online:] = np.minimum(window[n_online:], self.buffer_size + self.n_demos - 1)
+        done_seq = self.dones[window, cols[:, None]].astype(bool)
+        timeout_seq = self.timeouts[window, cols[:, None]].astype(bool)
+        newest = (self.pos - 1) % self.buffer_size
+        timeout_seq[:n_online] |= (window[:n_online] == newest) & ~done_seq[:n_online]
+        ends = done_seq | timeout_seq
+        last = np.where(ends.any(axis=1), ends.argmax(axis=1), self.n_steps - 1)
+        mask = steps[None, :] <= last[:, None]
+        rewards = self._normalize_reward(self.rewards[window, cols[:, None]], env)
+        returns = (rewards * (self.gamma**steps)[None, :] * mask).sum(axis=1, keepdims=True)
+        index = np.arange(len(rows))
+        last_rows = window[index, last]
+        final_dones = done_seq[index, last] & ~timeout_seq[index, last]
+        return ReplayBufferSamples(
+            observations=self.to_torch(self._normalize_obs(self.observations[rows, cols], env)),  # type: ignore[arg-type]
+            actions=self.to_torch(self.actions[rows, cols]),
+            next_observations=self.to_torch(self._normalize_obs(self.next_observations[last_rows, cols], env)),  # type: ignore[arg-type]
+            dones=self.to_torch(final_dones[:, None].astype(np.float32)),
+            rewards=self.to_torch(returns.astype(np.float32)),
+            discounts=self.to_torch((self.gamma ** (last[:, None] + 1)).astype(np.float32)),
+        )

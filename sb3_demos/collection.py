@@ -1,0 +1,214 @@
+"""Collect demonstrations from an expert, and the recipes that cache them as files.
+
+Noise: Gaussian with std ``noise_std`` is added to the expert's action *in normalised units*
+(the action box mapped to [-1, 1], as SB3 scales actions), the result is clipped to [-1, 1] and
+mapped back; the executed noisy action is what is stored. Episodes are seeded once (the first
+reset gets ``seed``, later resets continue the env's generator) and the noise has its own
+generator from ``seed``, so the same arguments give identical files.
+"""
+
+from __future__ import annotations
+
+import platform
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from tqdm.auto import tqdm
+
+from sb3_demos.demos import DemoDataset, concatenate_observations, describe_space
+from sb3_demos.experts import load_expert
+
+
+def _versions() -> dict[str, str]:
+    import stable_baselines3
+
+    import sb3_demos
+
+    return {
+        "sb3_demos": sb3_demos.__version__,
+        "gymnasium": gym.__version__,
+        "numpy": np.__version__,
+        "stable_baselines3": stable_baselines3.__version__,
+        "python": platform.python_version(),
+    }
+
+
+def _import_env_packages(env_id: str) -> None:
+    """Make the package's ids available (``module:EnvId`` ids import their module in gym.make)."""
+    if env_id.startswith("ReacherPenalty"):
+        import sb3_demos_envs  # noqa: F401
+
+
+def collect_demos(
+    env_id: str,
+    expert: Any = "ik",
+    n_episodes: int = 50,
+    noise_std: float = 0.0,
+    seed: int = 0,
+    env_kwargs: dict[str, Any] | None = None,
+    progress_bar: bool = True,
+    verbose: int = 1,
+) -> DemoDataset:
+    """Run ``expert`` (see :func:`sb3_demos.experts.load_expert`) for ``n_episodes`` and record them.
+
+    :param env_id: a registered Gymnasium id with a Box action space
+    :param expert: expert specification or object with ``predict``
+    :param n_episodes: number of episodes
+    :param noise_std: std of the Gaussian action noise, in normalised action units
+    :param seed: seeds the first reset and the noise
+    :param env_kwargs: keyword arguments for ``gym.make``
+    :param progress_bar: show a progress bar over episodes
+    :param verbose: 1 prints a summary when done
+    """
+    if not isinstance(n_episodes, int) or isinstance(n_episodes, bool) or n_episodes < 1:
+        raise ValueError(f"`n_episodes` must be an integer >= 1, got {n_episodes!r}")
+    if not isinstance(noise_std, (int, float)) or not np.isfinite(noise_std) or noise_std < 0:
+        raise ValueError(f"`noise_std` must be a finite number >= 0, got {noise_std!r}")
+    _import_env_packages(env_id)
+    env_kwargs = dict(env_kwargs or {})
+    env = gym.make(env_id, **env_kwargs)
+    action_space = env.action_space
+    if not isinstance(action_space, spaces.Box) or not (
+        np.isfinite(action_space.low).all() and np.isfinite(action_space.high).all()
+    ):
+        raise ValueError(f"demonstrations need a bounded Box action space, {env_id} has {action_space}")
+    predictor = load_expert(expert, env)
+    rng = np.random.default_rng(seed)
+    low, high = action_space.low.astype(np.float64), action_space.high.astype(np.float64)
+
+    observations, next_observations, actions = [], [], []
+    rewards, terminated, truncated, episode_ids = [], [], [], []
+    successes, penalty_episodes = [], []
+    obs, _ = env.reset(seed=seed)
+    for episode in tqdm(range(n_episodes), desc=f"collecting {env_id}", disable=not progress_bar, unit="episode"):
+        done, touched, info = False, False, dict[str, Any]()
+        while not done:
+            action, _ = predictor.predict(obs, deterministic=True)
+            scaled = 2.0 * (np.asarray(action, dtype=np.float64) - low) / (high - low) - 1.0
+            if noise_std > 0:
+                scaled = scaled + rng.normal(0.0, noise_std, size=scaled.shape)
+            executed = (low + (np.clip(scaled, -1.0, 1.0) + 1.0) * 0.5 * (high - low)).astype(action_space.dtype)
+            next_obs, reward, term, trunc, info = env.step(executed)
+            observations.append(obs)
+            next_observations.append(next_obs)
+            actions.append(executed)
+            rewards.append(reward)
+            terminated.append(term)
+            truncated.append(trunc and not term)
+            episode_ids.append(episode)
+            touched |= bool(info.get("in_penalty_zone", False))
+            done = term or trunc
+            obs = next_obs
+        successes.append(bool(info.get("is_success", False)))
+        penalty_episodes.append(touched)
+        obs, _ = env.reset()
+    env.close()
+
+    returns = np.bincount(episode_ids, weights=np.asarray(rewards, dtype=np.float64))
+    summary = {
+        "episodes": n_episodes,
+        "transitions": len(actions),
+        "success_rate": float(np.mean(successes)),
+        "mean_return": float(np.mean(returns)),
+        "std_return": float(np.std(returns)),
+        "penalty_episodes": int(np.sum(penalty_episodes)),
+    }
+    dataset = DemoDataset(
+        observations=concatenate_observations(observations),
+        actions=np.asarray(actions, dtype=action_space.dtype),
+        rewards=np.asarray(rewards, dtype=np.float32),
+        next_observations=concatenate_observations(next_observations),
+        terminated=np.asarray(terminated, dtype=bool),
+        truncated=np.asarray(truncated, dtype=bool),
+        episode_ids=np.asarray(episode_ids, dtype=np.int64),
+        metadata={
+            "env_id": env_id,
+            "env_kwargs": env_kwargs,
+            "expert": str(expert),
+            "noise_std": float(noise_std),
+            "seed": seed,
+            "n_episodes": n_episodes,
+            "observation_space": describe_space(env.observation_space),
+            "action_space": {**describe_space(action_space), "low": low.tolist(), "high": high.tolist()},
+            "versions": _versions(),
+            "summary": summary,
+        },
+    )
+    if verbose:
+        print(
+            f"{env_id}: {summary['episodes']} episodes, {summary['transitions']} transitions, "
+            f"success rate {summary['success_rate']:.1%}, mean return {summary['mean_return']:.1f} "
+            f"+/- {summary['std_return']:.1f}, {summary['penalty_episodes']} episodes entering a penalty zone"
+        )
+    return dataset
+
+
+@dataclass
+class DemoRecipe:
+    """How to make a demonstration file when it is missing (the cache key is the whole recipe).
+
+    :param path: where the file is (or will be) stored, relative to the working directory
+    :param env_id: env the demonstrations come from
+    :param expert: expert specification (see :func:`sb3_demos.experts.load_expert`)
+    :param n_episodes: number of episodes
+    :param noise_std: action noise std, normalised units
+    :param seed: collection seed
+    :param env_kwargs: keyword arguments for ``gym.make``
+    """
+
+    path: str
+    env_id: str
+    expert: str = "ik"
+    n_episodes: int = 1000
+    noise_std: float = 0.1
+    seed: int = 0
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def from_spec(cls, spec: dict[str, Any]) -> DemoRecipe:
+        known = set(cls.__dataclass_fields__)
+        unknown = set(spec) - known
+        if unknown:
+            raise ValueError(f"unknown demonstration recipe keys {sorted(unknown)}; known: {sorted(known)}")
+        missing = {"path", "env_id"} - set(spec)
+        if missing:
+            raise ValueError(f"a demonstration recipe needs {sorted(missing)}")
+        return cls(**spec)
+
+    def check(self, dataset: DemoDataset) -> None:
+        """Raise ``ValueError`` if a cached file was made from another recipe."""
+        dataset.check_env_id(self.env_id)
+        recorded = dataset.metadata
+        for key in ("expert", "n_episodes", "noise_std", "seed", "env_kwargs"):
+            if recorded.get(key) != getattr(self, key):
+                raise ValueError(
+                    f"{self.path} was collected with {key}={recorded.get(key)!r}, the recipe asks for "
+                    f"{key}={getattr(self, key)!r}; delete the file to collect it again"
+                )
+
+    def load_or_collect(self, progress_bar: bool = True) -> DemoDataset:
+        path = Path(self.path)
+        if path.exists():
+            dataset = DemoDataset.load(path)
+            self.check(dataset)
+            return dataset
+        settings = {k: v for k, v in asdict(self).items() if k != "path"}
+        dataset = collect_demos(progress_bar=progress_bar, **settings)
+        dataset.save(path)
+        print(f"saved demonstrations to {path}")
+        return dataset
+
+
+def load_demos(spec: str | Path | dict[str, Any] | DemoDataset) -> DemoDataset:
+    """A dataset from a path, a recipe mapping (collected and cached if missing), or a dataset."""
+    if isinstance(spec, DemoDataset):
+        return spec
+    if isinstance(spec, (str, Path)):
+        return DemoDataset.load(spec)
+    if isinstance(spec, dict):
+        return DemoRecipe.from_spec(spec).load_or_collect()
+    raise TypeError(f"demonstrations must be a path, a recipe dict or a DemoDataset, got {type(spec).__name__}")

@@ -1,0 +1,238 @@
+"""Demonstration datasets: the ``.npz`` file format and its validation.
+
+File format (``numpy.savez_compressed``, loaded with ``allow_pickle=False``):
+
+=====================  =====================================================================
+key                    content
+=====================  =====================================================================
+``observations``       ``(N, *obs_shape)`` raw observations (Dict observations: one key
+                       ``observations/<name>`` per sub-space, likewise for next observations)
+``actions``            ``(N, *action_shape)`` executed actions in env units (noise included)
+``rewards``            ``(N,)`` float32
+``next_observations``  ``(N, *obs_shape)`` the true next observation, also at episode ends
+``terminated``         ``(N,)`` bool, the MDP ended
+``truncated``          ``(N,)`` bool, time limit (values bootstrap across it)
+``episode_ids``        ``(N,)`` int64, 0-based, non-decreasing
+``metadata``           0-d unicode string: JSON with ``format_version``, ``env_id``,
+                       ``env_kwargs``, ``expert``, ``noise_std``, ``seed``, ``n_episodes``,
+                       ``observation_space``, ``action_space``, ``versions``, ``summary``
+=====================  =====================================================================
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+FORMAT_VERSION = 1
+Observations = np.ndarray | dict[str, np.ndarray]
+
+
+def describe_space(space: spaces.Space) -> dict[str, Any]:
+    """JSON description of a Box or Dict-of-Box space (enough to check compatibility)."""
+    if isinstance(space, spaces.Dict):
+        return {"type": "Dict", "spaces": {key: describe_space(sub) for key, sub in space.spaces.items()}}
+    if isinstance(space, spaces.Box):
+        return {"type": "Box", "shape": list(space.shape), "dtype": str(space.dtype)}
+    raise TypeError(f"demonstrations support Box and Dict-of-Box spaces, got {space}")
+
+
+def _obs_keys(observations: Observations, prefix: str) -> dict[str, np.ndarray]:
+    if isinstance(observations, dict):
+        return {f"{prefix}/{key}": value for key, value in observations.items()}
+    return {prefix: observations}
+
+
+def _length(observations: Observations) -> int:
+    if isinstance(observations, dict):
+        return len(next(iter(observations.values())))
+    return len(observations)
+
+
+@dataclass
+class DemoDataset:
+    """Transitions of demonstration episodes, in env units, with their metadata.
+
+    :param observations: raw observations, an array or a dict of arrays (Dict spaces)
+    :param actions: executed actions in env units
+    :param rewards: rewards
+    :param next_observations: true next observations (also at episode ends)
+    :param terminated: episode ended by the MDP
+    :param truncated: episode ended by the time limit
+    :param episode_ids: episode index of each transition
+    :param metadata: JSON-serialisable description (env id, expert, noise, seed, spaces, ...)
+    """
+
+    observations: Observations
+    actions: np.ndarray
+    rewards: np.ndarray
+    next_observations: Observations
+    terminated: np.ndarray
+    truncated: np.ndarray
+    episode_ids: np.ndarray
+    metadata: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+    @property
+    def n_episodes(self) -> int:
+        return int(self.episode_ids[-1]) + 1 if len(self) else 0
+
+    # -- validation --------------------------------------------------------------------------
+    def validate(self) -> None:
+        """Check dtypes, lengths, finiteness and episode structure; raise ``ValueError`` if off."""
+        n = len(self.actions)
+        if n == 0:
+            raise ValueError("demonstrations are empty")
+        arrays: dict[str, np.ndarray] = {
+            "actions": self.actions,
+            "rewards": self.rewards,
+            "terminated": self.terminated,
+            "truncated": self.truncated,
+            "episode_ids": self.episode_ids,
+            **_obs_keys(self.observations, "observations"),
+            **_obs_keys(self.next_observations, "next_observations"),
+        }
+        for name, array in arrays.items():
+            if not isinstance(array, np.ndarray):
+                raise TypeError(f"demonstration `{name}` must be a numpy array, got {type(array).__name__}")
+            if len(array) != n:
+                raise ValueError(f"demonstration `{name}` has {len(array)} rows, `actions` has {n}")
+            if array.dtype.kind in "fc" and not np.isfinite(array).all():
+                raise ValueError(f"demonstration `{name}` contains NaN or infinite values")
+        for name in ("terminated", "truncated"):
+            if arrays[name].dtype != np.bool_ or arrays[name].shape != (n,):
+                raise ValueError(f"demonstration `{name}` must be a bool array of shape ({n},)")
+        if self.rewards.shape != (n,) or self.rewards.dtype.kind != "f":
+            raise ValueError(f"demonstration `rewards` must be a float array of shape ({n},), got {self.rewards.shape}")
+        if self.episode_ids.shape != (n,) or self.episode_ids.dtype.kind not in "iu":
+            raise ValueError(f"demonstration `episode_ids` must be an integer array of shape ({n},)")
+        increments = np.diff(self.episode_ids)
+        if self.episode_ids[0] != 0 or ((increments != 0) & (increments != 1)).any():
+            raise ValueError("demonstration `episode_ids` must start at 0 and increase by 0 or 1")
+        ends = np.flatnonzero(increments)  # last transition of every episode but the final one
+        episode_end = self.terminated | self.truncated
+        if not episode_end[ends].all() or not episode_end[-1]:
+            raise ValueError("every demonstration episode must end with a terminated or truncated transition")
+
+    def check_spaces(self, observation_space: spaces.Space, action_space: spaces.Space) -> None:
+        """Raise ``ValueError`` naming the difference if the data does not fit these spaces."""
+        if isinstance(observation_space, spaces.Dict) != isinstance(self.observations, dict):
+            raise ValueError(
+                f"demonstrations have {'Dict' if isinstance(self.observations, dict) else 'Box'} observations, "
+                f"the env has {type(observation_space).__name__} observations"
+            )
+        if isinstance(observation_space, spaces.Dict):
+            assert isinstance(self.observations, dict)  # for mypy: checked just above
+            if set(observation_space.spaces) != set(self.observations):
+                raise ValueError(
+                    f"demonstration observation keys {sorted(self.observations)} differ from the env's "
+                    f"{sorted(observation_space.spaces)}"
+                )
+            for key, sub in observation_space.spaces.items():
+                if self.observations[key].shape[1:] != sub.shape:
+                    raise ValueError(
+                        f"demonstration observations[{key!r}] have shape {self.observations[key].shape[1:]}, "
+                        f"the env's {sub.shape}"
+                    )
+        else:
+            assert isinstance(self.observations, np.ndarray)
+            if self.observations.shape[1:] != observation_space.shape:
+                raise ValueError(
+                    f"demonstration observations have shape {self.observations.shape[1:]}, the env's {observation_space.shape}"
+                )
+        if not isinstance(action_space, spaces.Box):
+            raise TypeError(f"demonstrations need a Box action space, got {action_space}")
+        if self.actions.shape[1:] != action_space.shape:
+            raise ValueError(f"demonstration actions have shape {self.actions.shape[1:]}, the env's {action_space.shape}")
+        if (self.actions < action_space.low - 1e-6).any() or (self.actions > action_space.high + 1e-6).any():
+            raise ValueError(
+                "demonstration actions lie outside the env's action bounds "
+                f"[{action_space.low.min()}, {action_space.high.max()}]: they must be the executed (clipped) actions"
+            )
+
+    def check_env_id(self, env_id: str) -> None:
+        """Raise ``ValueError`` if the file was collected on another env id."""
+        recorded = self.metadata.get("env_id")
+        if recorded is not None and recorded != env_id:
+            raise ValueError(f"these demonstrations were collected on {recorded!r}, not on {env_id!r}")
+
+    # -- statistics --------------------------------------------------------------------------
+    def episode_returns(self) -> np.ndarray:
+        return np.bincount(self.episode_ids, weights=self.rewards).astype(np.float64)
+
+    # -- files -------------------------------------------------------------------------------
+    def save(self, path: str | Path) -> Path:
+        """Write the dataset as a compressed ``.npz`` file (parent folders created)."""
+        path = Path(path)
+        if path.suffix != ".npz":
+            raise ValueError(f"demonstration files end with .npz, got {path}")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        arrays = {
+            "actions": self.actions,
+            "rewards": self.rewards,
+            "terminated": self.terminated,
+            "truncated": self.truncated,
+            "episode_ids": self.episode_ids,
+            **_obs_keys(self.observations, "observations"),
+            **_obs_keys(self.next_observations, "next_observations"),
+        }
+        metadata = {"format_version": FORMAT_VERSION, **self.metadata}
+        arrays["metadata"] = np.array(json.dumps(metadata, sort_keys=True))
+        np.savez_compressed(path, **arrays)  # type: ignore[arg-type]
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> DemoDataset:
+        """Read and validate a file written by :meth:`save` (no pickle)."""
+        path = Path(path)
+        if not path.exists():
+            raise FileNotFoundError(f"no demonstration file at {path}; create one with `sb3-demos collect` or give a recipe")
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                contents = {key: data[key] for key in data.files}
+        except ValueError as error:  # object arrays need pickle: not a file of ours
+            raise ValueError(f"{path} is not a valid demonstration file: {error}") from error
+        required = {"actions", "rewards", "terminated", "truncated", "episode_ids", "metadata"}
+        missing = required - set(contents)
+        if missing:
+            raise ValueError(f"{path} is not a demonstration file: missing {sorted(missing)}")
+        metadata = json.loads(str(contents.pop("metadata")))
+        if metadata.get("format_version") != FORMAT_VERSION:
+            raise ValueError(f"{path} has format version {metadata.get('format_version')}, expected {FORMAT_VERSION}")
+
+        def observations(prefix: str) -> Observations:
+            if prefix in contents:
+                return contents[prefix]
+            parts = {key.split("/", 1)[1]: value for key, value in contents.items() if key.startswith(prefix + "/")}
+            if not parts:
+                raise ValueError(f"{path} is not a demonstration file: missing `{prefix}`")
+            return parts
+
+        return cls(
+            observations=observations("observations"),
+            actions=contents["actions"],
+            rewards=contents["rewards"],
+            next_observations=observations("next_observations"),
+            terminated=contents["terminated"],
+            truncated=contents["truncated"],
+            episode_ids=contents["episode_ids"],
+            metadata=metadata,
+        )
+
+
+def concatenate_observations(parts: list[Any]) -> Observations:
+    """Stack a list of observations (arrays or dicts of arrays) along a new first axis."""
+    if isinstance(parts[0], Mapping):
+        return {key: np.stack([p[key] for p in parts]) for key in parts[0]}
+    return np.stack(parts)

@@ -1,0 +1,217 @@
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3 import TD3
+
+import sb3_demos_envs
+from sb3_demos.cli import main as cli_main
+from sb3_demos.collection import DemoRecipe, collect_demos, load_demos
+from sb3_demos.demos import DemoDataset
+from sb3_demos.experts import ModelExpert, load_expert
+
+
+@pytest.fixture(scope="module")
+def sparse_demos() -> DemoDataset:
+    return collect_demos("ReacherPenaltySparse-v0", "ik", n_episodes=6, noise_std=0.1, seed=0, progress_bar=False, verbose=0)
+
+
+def test_collected_structure(sparse_demos: DemoDataset) -> None:
+    d = sparse_demos
+    assert len(d) == 6 * 21 and d.n_episodes == 6
+    assert d.observations.shape == (126, 16) and d.actions.shape == (126, 3)
+    np.testing.assert_array_equal(np.bincount(d.episode_ids), [21] * 6)
+    # every episode ends by the time limit: truncated, never terminated
+    assert not d.terminated.any()
+    assert d.truncated.sum() == 6 and d.truncated[20::21].all()
+    # next observation = following observation inside an episode
+    inside = ~d.truncated
+    np.testing.assert_array_equal(d.next_observations[:-1][inside[:-1]], d.observations[1:][inside[:-1]])
+    assert (np.abs(d.actions) <= 1).all()
+    meta = d.metadata
+    assert meta["env_id"] == "ReacherPenaltySparse-v0" and meta["expert"] == "ik" and meta["noise_std"] == 0.1
+    assert meta["summary"]["transitions"] == 126 and "gymnasium" in meta["versions"]
+
+
+def test_stored_actions_are_the_executed_noisy_ones(sparse_demos: DemoDataset) -> None:
+    env = gym.make("ReacherPenaltySparse-v0")
+    obs, _ = env.reset(seed=0)
+    np.testing.assert_array_equal(obs, sparse_demos.observations[0])
+    for t in range(21):  # replaying the stored actions reproduces the stored episode exactly
+        obs, reward, _, _, _ = env.step(sparse_demos.actions[t])
+        np.testing.assert_array_equal(obs, sparse_demos.next_observations[t])
+        assert reward == sparse_demos.rewards[t]
+    expert_action, _ = sb3_demos_envs.IKExpert(env).predict(sparse_demos.observations[0])
+    assert not np.allclose(expert_action, sparse_demos.actions[0])  # noise was added
+
+
+def test_noise_free_collection_reproduces_the_expert() -> None:
+    d = collect_demos("ReacherPenaltySparse-v0", "ik", n_episodes=1, noise_std=0.0, progress_bar=False, verbose=0)
+    expert = sb3_demos_envs.IKExpert(gym.make("ReacherPenaltySparse-v0"))
+    np.testing.assert_array_equal(expert.predict(d.observations)[0], d.actions)
+    assert d.metadata["summary"]["success_rate"] == 1.0
+
+
+def test_same_seed_same_file_contents(tmp_path: Path) -> None:
+    def digest(seed: int) -> str:
+        path = collect_demos(
+            "ReacherPenaltyRandomSparse-v0", "ik", n_episodes=3, noise_std=0.1, seed=seed, progress_bar=False, verbose=0
+        ).save(tmp_path / f"d{seed}_{len(list(tmp_path.iterdir()))}.npz")
+        with np.load(path) as data:
+            arrays = {k: data[k] for k in data.files if k != "metadata"}
+        return hashlib.sha256(b"".join(arrays[k].tobytes() for k in sorted(arrays))).hexdigest()
+
+    assert digest(1) == digest(1)
+    assert digest(1) != digest(2)
+
+
+def test_save_load_round_trip_without_pickle(sparse_demos: DemoDataset, tmp_path: Path) -> None:
+    path = sparse_demos.save(tmp_path / "sub" / "demos.npz")
+    with np.load(path, allow_pickle=False) as data:
+        assert all(data[k].dtype != object for k in data.files)
+        assert json.loads(str(data["metadata"]))["format_version"] == 1
+    loaded = DemoDataset.load(path)
+    for name in ("observations", "actions", "rewards", "next_observations", "terminated", "truncated", "episode_ids"):
+        np.testing.assert_array_equal(getattr(loaded, name), getattr(sparse_demos, name))
+    assert loaded.metadata["env_id"] == "ReacherPenaltySparse-v0"
+
+
+def test_goal_env_dict_observations(tmp_path: Path) -> None:
+    d = collect_demos("ReacherPenaltyGoal-v0", "ik", n_episodes=2, noise_std=0.05, progress_bar=False, verbose=0)
+    assert set(d.observations) == {"observation", "achieved_goal", "desired_goal"}
+    loaded = DemoDataset.load(d.save(tmp_path / "goal.npz"))
+    np.testing.assert_array_equal(loaded.observations["desired_goal"], d.observations["desired_goal"])
+    env = gym.make("ReacherPenaltyGoal-v0")
+    loaded.check_spaces(env.observation_space, env.action_space)
+    with pytest.raises(ValueError, match="Dict observations"):
+        loaded.check_spaces(gym.make("ReacherPenaltySparse-v0").observation_space, env.action_space)
+
+
+def test_validation_names_the_mismatch(sparse_demos: DemoDataset, tmp_path: Path) -> None:
+    env = gym.make("ReacherPenaltySparse-v0")
+    five = gym.make("ReacherPenaltySparse-v0", link_lengths=(200, 140, 100, 80, 60))
+    with pytest.raises(ValueError, match=r"observations have shape \(16,\), the env's \(24,\)"):
+        sparse_demos.check_spaces(five.observation_space, env.action_space)
+    with pytest.raises(ValueError, match=r"actions have shape \(3,\), the env's \(5,\)"):
+        sparse_demos.check_spaces(env.observation_space, five.action_space)
+    with pytest.raises(ValueError, match="collected on 'ReacherPenaltySparse-v0', not on 'ReacherPenalty-v0'"):
+        sparse_demos.check_env_id("ReacherPenalty-v0")
+    bad = {name: getattr(sparse_demos, name).copy() for name in ("observations", "actions", "rewards", "next_observations")}
+    bad["actions"][3, 1] = np.nan
+    with pytest.raises(ValueError, match="`actions` contains NaN"):
+        DemoDataset(
+            **bad,
+            terminated=sparse_demos.terminated,
+            truncated=sparse_demos.truncated,
+            episode_ids=sparse_demos.episode_ids,
+        )
+    with pytest.raises(ValueError, match="`rewards` has 5 rows"):
+        DemoDataset(
+            sparse_demos.observations,
+            sparse_demos.actions,
+            sparse_demos.rewards[:5],
+            sparse_demos.next_observations,
+            sparse_demos.terminated,
+            sparse_demos.truncated,
+            sparse_demos.episode_ids,
+        )
+    not_ended = sparse_demos.truncated.copy()
+    not_ended[-1] = False
+    with pytest.raises(ValueError, match="must end with a terminated or truncated"):
+        DemoDataset(
+            sparse_demos.observations,
+            sparse_demos.actions,
+            sparse_demos.rewards,
+            sparse_demos.next_observations,
+            sparse_demos.terminated,
+            not_ended,
+            sparse_demos.episode_ids,
+        )
+
+
+def test_load_rejects_foreign_files(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="sb3-demos collect"):
+        DemoDataset.load(tmp_path / "missing.npz")
+    np.savez(tmp_path / "other.npz", x=np.zeros(3))
+    with pytest.raises(ValueError, match="missing"):
+        DemoDataset.load(tmp_path / "other.npz")
+    np.savez(tmp_path / "pickled.npz", actions=np.array([{"a": 1}], dtype=object))
+    with pytest.raises(ValueError, match="not a valid demonstration file"):
+        DemoDataset.load(tmp_path / "pickled.npz")
+
+
+def test_recipe_collects_once_then_caches_and_checks(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    spec = {"path": "demos/r.npz", "env_id": "ReacherPenaltySparse-v0", "n_episodes": 2, "noise_std": 0.1, "seed": 3}
+    first = load_demos(spec)
+    assert (tmp_path / "demos" / "r.npz").exists()
+    mtime = (tmp_path / "demos" / "r.npz").stat().st_mtime_ns
+    second = load_demos(spec)
+    assert (tmp_path / "demos" / "r.npz").stat().st_mtime_ns == mtime
+    np.testing.assert_array_equal(first.actions, second.actions)
+    with pytest.raises(ValueError, match="n_episodes=2, the recipe asks for n_episodes=5"):
+        load_demos({**spec, "n_episodes": 5})
+    with pytest.raises(ValueError, match="collected on 'ReacherPenaltySparse-v0', not on 'ReacherPenalty-v0'"):
+        load_demos({**spec, "env_id": "ReacherPenalty-v0"})
+    with pytest.raises(ValueError, match="unknown demonstration recipe keys"):
+        DemoRecipe.from_spec({**spec, "episodes": 3})
+    with pytest.raises(ValueError, match="needs"):
+        DemoRecipe.from_spec({"path": "x.npz"})
+
+
+def test_bad_collection_arguments() -> None:
+    with pytest.raises(ValueError, match="n_episodes"):
+        collect_demos("ReacherPenaltySparse-v0", n_episodes=0)
+    with pytest.raises(ValueError, match="noise_std"):
+        collect_demos("ReacherPenaltySparse-v0", noise_std=float("nan"))
+    with pytest.raises(ValueError, match="bounded Box action space"):
+        collect_demos("CartPole-v1", n_episodes=1)
+
+
+class _ConstantExpert:
+    def __init__(self, env: gym.Env) -> None:
+        self.action = np.full(env.action_space.shape, 0.25, dtype=np.float32)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
+        return self.action, state
+
+
+def test_expert_specs(tmp_path: Path) -> None:
+    env = gym.make("ReacherPenaltySparse-v0")
+    assert isinstance(load_expert("ik", env), sb3_demos_envs.IKExpert)
+    factory = load_expert("test_demos:_ConstantExpert", env)
+    assert factory.predict(np.zeros(16))[0].tolist() == [0.25] * 3
+    with pytest.raises(ValueError, match="cannot import expert"):
+        load_expert("no_such_module:thing", env)
+    with pytest.raises(ValueError, match="unknown expert"):
+        load_expert("expert-please", env)
+    with pytest.raises(TypeError, match="predict"):
+        load_expert(42, env)
+    model = TD3("MlpPolicy", env, seed=0, learning_starts=10)
+    model.save(tmp_path / "td3.zip")
+    loaded = load_expert(str(tmp_path / "td3.zip"), env)
+    assert isinstance(loaded, ModelExpert)
+    obs, _ = env.reset(seed=0)
+    np.testing.assert_array_equal(loaded.predict(obs)[0], model.predict(obs, deterministic=True)[0])
+    d = collect_demos("ReacherPenaltySparse-v0", str(tmp_path / "td3.zip"), n_episodes=1, progress_bar=False, verbose=0)
+    assert d.metadata["expert"].endswith("td3.zip")
+
+
+def test_cli_collect(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    output = tmp_path / "cli.npz"
+    cli_main(
+        ["collect", "--env", "ReacherPenaltySparse-v0", "--expert", "ik", "--episodes", "2", "--noise-std", "0.1",
+         "--seed", "0", "--output", str(output), "--no-progress-bar"]
+    )  # fmt: skip
+    out = capsys.readouterr().out
+    assert "2 episodes, 42 transitions" in out and "success rate" in out and "penalty zone" in out
+    assert DemoDataset.load(output).metadata["seed"] == 0
+    with pytest.raises(SystemExit):
+        cli_main(["collect", "--env", "ReacherPenaltySparse-v0", "--output", str(tmp_path / "x.txt")])
+    with pytest.raises(SystemExit):
+        cli_main(["collect", "--env", "ReacherPenaltySparse-v0", "--env-kwargs", "[1]", "--output", str(output)])
