@@ -12,7 +12,6 @@ and the table reports per setting how many seeds are solved.
 from __future__ import annotations
 
 import argparse
-import time
 from pathlib import Path
 
 import numpy as np
@@ -36,9 +35,7 @@ def main() -> None:
         for label, conf in (("vanilla", f"{algo}.yml"), ("ddpgfd", f"{algo}_ddpgfd.yml"))
         for seed in range(args.seeds)
     ]
-    start = time.perf_counter()
-    run_all(runs, args.root, args.eval_freq)
-    elapsed = time.perf_counter() - start
+    timing = run_all(runs, args.root, args.eval_freq)
     rows = [
         "| algo | method | seeds with eval success at the end | seeds solved at any eval | first solved (median step) "
         "| seeds solved at 1000 | final eval return (mean) |",
@@ -60,7 +57,7 @@ def main() -> None:
     header = (
         f"Command: `python benchmarks/demo_buffer_learning.py --seeds {args.seeds} --n-timesteps {args.n_timesteps}` "
         f"({ENV_ID}, {args.n_timesteps} env steps, deterministic eval every {args.eval_freq} steps, success = end "
-        f"effector within 30 px at the episode's end; {len(runs)} runs in {elapsed / 60:.1f} min, 2 at a time, {machine()})."
+        f"effector within 30 px at the episode's end; {timing}; {machine()})."
     )
     write_section("demo-buffer-learning", header + "\n\n" + "\n".join(rows))
 

@@ -32,8 +32,14 @@ class Run:
     label: str
     extra: tuple[str, ...] = field(default=())
 
+    def conf_path(self) -> Path:
+        """``conf`` is a file of hyperparams/ or an absolute path (e.g. a generated ablation)."""
+        return Path(self.conf) if Path(self.conf).is_absolute() else REPO / "hyperparams" / self.conf
+
     def log_folder(self, root: Path) -> Path:
-        return root / "logs" / self.label
+        # one folder per run: rl_zoo3 numbers experiments by counting the folders already there,
+        # which races when parallel runs share a log folder
+        return root / "logs" / self.label / f"seed{self.seed}"
 
     def run_dir(self, root: Path) -> Path:
         return self.log_folder(root) / self.algo / f"{self.env_id}_1"
@@ -41,7 +47,7 @@ class Run:
     def command(self, root: Path, eval_freq: int) -> list[str]:
         return [
             sys.executable, "-m", "rl_zoo3.train", "--algo", self.algo, "--env", self.env_id,
-            "--gym-packages", "sb3_demos_envs", "--conf-file", str(REPO / "hyperparams" / self.conf),
+            "--gym-packages", "sb3_demos_envs", "--conf-file", str(self.conf_path()),
             "-n", str(self.n_timesteps), "--seed", str(self.seed), "--eval-freq", str(eval_freq),
             "--eval-episodes", "1", "--n-eval-envs", "1", "--log-folder", str(self.log_folder(root)),
             "--verbose", "0", *self.extra,
@@ -56,18 +62,24 @@ def prepare_demos(root: Path, runs: list[Run]) -> None:
 
     seen = set()
     for run in runs:
-        kwargs = yaml.safe_load((REPO / "hyperparams" / run.conf).read_text())[run.env_id].get("replay_buffer_kwargs")
-        if isinstance(kwargs, dict) and isinstance(kwargs.get("demos"), dict) and kwargs["demos"]["path"] not in seen:
-            seen.add(kwargs["demos"]["path"])
-            cwd = os.getcwd()
-            os.chdir(root)
-            try:
-                DemoRecipe.from_spec(kwargs["demos"]).load_or_collect(progress_bar=False)
-            finally:
-                os.chdir(cwd)
+        settings = yaml.safe_load(run.conf_path().read_text())[run.env_id]
+        recipes = [settings.get("replay_buffer_kwargs") or {}]
+        recipes += [
+            kwargs for callback in settings.get("callback") or [] if isinstance(callback, dict) for kwargs in callback.values()
+        ]
+        for kwargs in recipes:
+            if isinstance(kwargs, dict) and isinstance(kwargs.get("demos"), dict) and kwargs["demos"]["path"] not in seen:
+                seen.add(kwargs["demos"]["path"])
+                cwd = os.getcwd()
+                os.chdir(root)
+                try:
+                    DemoRecipe.from_spec(kwargs["demos"]).load_or_collect(progress_bar=False)
+                finally:
+                    os.chdir(cwd)
 
 
-def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2) -> None:
+def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2) -> str:
+    """Run what is missing; return a note on how many runs ran now and their wall time."""
     root.mkdir(parents=True, exist_ok=True)
     prepare_demos(root, runs)
     todo = [r for r in runs if not (r.run_dir(root) / "evaluations.npz").exists()]
@@ -89,6 +101,11 @@ def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2) -> Non
             status = "ok" if code == 0 else f"FAILED ({code})"
             print(f"[{done}/{len(todo)}] {run.label} {run.algo} {run.env_id} seed {run.seed}: {status} in {seconds:.0f} s "
                   f"(elapsed {time.perf_counter() - start:.0f} s)", flush=True)  # fmt: skip
+    minutes = (time.perf_counter() - start) / 60
+    reused = len(runs) - len(todo)
+    return f"{len(todo)} runs in {minutes:.1f} min, {n_jobs} at a time" + (
+        f", {reused} reused from an earlier invocation" if reused else ""
+    )
 
 
 def evaluations(run: Run, root: Path) -> dict[str, np.ndarray]:

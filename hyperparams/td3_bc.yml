@@ -1,0 +1,176 @@
+# TD3 initialised by behaviour cloning ("policy replacement") with critic pre-heating, the
+# report's recipe: the actor is cloned from 1000 IK demonstrations (noise std 0.1) when training
+# starts (sb3_demos.bc.BCCallback), then stays frozen for 600 env steps while the critic learns
+# from data the cloned actor collects with its exploration noise (sb3_demos.preheat.PreheatCallback),
+# then both train, the actor with its own learning rate 1e-4 against the critic's 1e-3 (the report's
+# DDPG setting; sb3_demos.learning_rates.ActorLearningRateCallback). Settings otherwise as hyperparams/td3.yml; departures:
+# - learning_starts 0: before learning_starts SB3 acts uniformly at random, which would replace
+#   the cloned actor (the pre-heating callback refuses to run otherwise);
+# - a behaviour-cloning term in the actor loss on demonstration batches, weighted by |Q| / 2.5
+#   (TD3+BC; sb3_demos.bc.BCRegularizerCallback): without it the cloned actor collapses right
+#   after pre-heating on every seed (docs/benchmarks.md), as the prototype found too;
+# - BC: at most 50 epochs, batch 512, early stopping after 5 epochs without a better validation
+#   loss (the demo noise sets a floor of 0.01 on the MSE; more epochs gain nothing).
+ReacherPenaltySparse-v0:
+  n_timesteps: 3000
+  policy: "MlpPolicy"
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  batch_size: 640
+  gamma: 0.99
+  tau: 0.01
+  learning_starts: 0
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: "normal"
+  noise_std: 0.0667
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  callback:
+    - sb3_demos.bc.BCCallback:
+        demos:
+          path: demos/ReacherPenaltySparse-v0_ik_1000.npz
+          env_id: ReacherPenaltySparse-v0
+          expert: ik
+          n_episodes: 1000
+          noise_std: 0.1
+          seed: 0
+        n_epochs: 50
+        batch_size: 512
+        patience: 5
+        progress_bar: false
+    - sb3_demos.preheat.PreheatCallback:
+        n_steps: 600
+    - sb3_demos.learning_rates.ActorLearningRateCallback:
+        learning_rate: !!float 1e-4
+    - sb3_demos.bc.BCRegularizerCallback:
+        alpha: 2.5
+        demos:
+          path: demos/ReacherPenaltySparse-v0_ik_1000.npz
+          env_id: ReacherPenaltySparse-v0
+          expert: ik
+          n_episodes: 1000
+          noise_std: 0.1
+          seed: 0
+
+ReacherPenalty-v0:
+  n_timesteps: 3000
+  policy: "MlpPolicy"
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  batch_size: 640
+  gamma: 0.99
+  tau: 0.01
+  learning_starts: 0
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: "normal"
+  noise_std: 0.0667
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  callback:
+    - sb3_demos.bc.BCCallback:
+        demos:
+          path: demos/ReacherPenalty-v0_ik_1000.npz
+          env_id: ReacherPenalty-v0
+          expert: ik
+          n_episodes: 1000
+          noise_std: 0.1
+          seed: 0
+        n_epochs: 50
+        batch_size: 512
+        patience: 5
+        progress_bar: false
+    - sb3_demos.preheat.PreheatCallback:
+        n_steps: 600
+    - sb3_demos.learning_rates.ActorLearningRateCallback:
+        learning_rate: !!float 1e-4
+    - sb3_demos.bc.BCRegularizerCallback:
+        alpha: 2.5
+        demos:
+          path: demos/ReacherPenalty-v0_ik_1000.npz
+          env_id: ReacherPenalty-v0
+          expert: ik
+          n_episodes: 1000
+          noise_std: 0.1
+          seed: 0
+
+ReacherPenaltyRandomSparse-v0:
+  n_timesteps: 20000
+  policy: "MlpPolicy"
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  batch_size: 640
+  gamma: 0.99
+  tau: 0.01
+  learning_starts: 0
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: "normal"
+  noise_std: 0.0667
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  callback:
+    - sb3_demos.bc.BCCallback:
+        demos:
+          path: demos/ReacherPenaltyRandomSparse-v0_ik_1000.npz
+          env_id: ReacherPenaltyRandomSparse-v0
+          expert: ik
+          n_episodes: 1000
+          noise_std: 0.1
+          seed: 0
+        n_epochs: 50
+        batch_size: 512
+        patience: 5
+        progress_bar: false
+    - sb3_demos.preheat.PreheatCallback:
+        n_steps: 600
+    - sb3_demos.learning_rates.ActorLearningRateCallback:
+        learning_rate: !!float 1e-4
+    - sb3_demos.bc.BCRegularizerCallback:
+        alpha: 2.5
+        demos:
+          path: demos/ReacherPenaltyRandomSparse-v0_ik_1000.npz
+          env_id: ReacherPenaltyRandomSparse-v0
+          expert: ik
+          n_episodes: 1000
+          noise_std: 0.1
+          seed: 0
+
+ReacherPenaltyRandom-v0:
+  n_timesteps: 20000
+  policy: "MlpPolicy"
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  batch_size: 640
+  gamma: 0.99
+  tau: 0.01
+  learning_starts: 0
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: "normal"
+  noise_std: 0.0667
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  callback:
+    - sb3_demos.bc.BCCallback:
+        demos:
+          path: demos/ReacherPenaltyRandom-v0_ik_1000.npz
+          env_id: ReacherPenaltyRandom-v0
+          expert: ik
+          n_episodes: 1000
+          noise_std: 0.1
+          seed: 0
+        n_epochs: 50
+        batch_size: 512
+        patience: 5
+        progress_bar: false
+    - sb3_demos.preheat.PreheatCallback:
+        n_steps: 600
+    - sb3_demos.learning_rates.ActorLearningRateCallback:
+        learning_rate: !!float 1e-4
+    - sb3_demos.bc.BCRegularizerCallback:
+        alpha: 2.5
+        demos:
+          path: demos/ReacherPenaltyRandom-v0_ik_1000.npz
+          env_id: ReacherPenaltyRandom-v0
+          expert: ik
+          n_episodes: 1000
+          noise_std: 0.1
+          seed: 0

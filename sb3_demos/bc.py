@@ -1,0 +1,285 @@
+"""Behaviour cloning of an SB3 model's actor on demonstrations ("policy replacement").
+
+What is fitted, per algorithm:
+
+* ``TD3`` / ``DDPG``: MSE between the deterministic actor output and the demonstration action
+  scaled to [-1, 1] exactly as SB3 scales buffer actions; the target actor is synced after.
+* ``SAC``: MSE between the *deterministic* action (``tanh`` of the Gaussian mean) and the scaled
+  demonstration action. The log-std head is not fitted: it keeps its initial std, which SAC's
+  entropy tuning then adapts (a log-likelihood fit would shrink the std towards the
+  demonstration noise and remove the exploration SAC needs after initialisation).
+* ``PPO`` / ``A2C``: MSE between the Gaussian mean (the deterministic action) and the
+  demonstration action (in env units, or scaled if the policy squashes its output); the
+  state-independent ``log_std`` is not fitted, for the same reason (and the noise-base policy
+  of :mod:`sb3_demos.policies` sets its floor explicitly).
+
+Observations are normalised exactly as the RL actor sees them: when the model's env is a
+``VecNormalize``, its statistics are (optionally) initialised from the demonstrations first and
+the demonstrations are normalised with them. Whole episodes are held out for validation; the
+weights of the epoch with the best validation loss are kept (early stopping with ``patience``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch as th
+from stable_baselines3 import SAC, TD3
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback
+from tqdm.auto import tqdm
+
+from sb3_demos.actor_critic import actor_parameters
+from sb3_demos.collection import load_demos
+from sb3_demos.demos import DemoDataset
+
+
+@dataclass
+class BCResult:
+    """Losses of a behaviour-cloning run (per epoch) and the epoch whose weights were kept."""
+
+    train_losses: list[float] = field(default_factory=list)
+    validation_losses: list[float] = field(default_factory=list)
+    best_epoch: int = -1
+    n_train: int = 0
+    n_validation: int = 0
+
+
+def _predict_actions(model: BaseAlgorithm, observations: th.Tensor) -> th.Tensor:
+    """The deterministic action of the model's actor, differentiable."""
+    if isinstance(model, TD3):
+        return model.actor(observations)
+    if isinstance(model, SAC):
+        return model.actor(observations, deterministic=True)
+    return model.policy.get_distribution(observations).mode()  # type: ignore[operator]
+
+
+def _targets(model: BaseAlgorithm, actions: np.ndarray) -> np.ndarray:
+    if isinstance(model, (TD3, SAC)) or getattr(model.policy, "squash_output", False):
+        return model.policy.scale_action(actions)
+    return actions
+
+
+def prepare_observations(model: BaseAlgorithm, dataset: DemoDataset, init_vec_normalize: bool = True) -> np.ndarray:
+    """Demonstration observations as the model's actor will see them (VecNormalize applied)."""
+    if not isinstance(dataset.observations, np.ndarray):
+        raise TypeError("behaviour cloning supports Box observations")
+    observations = dataset.observations.astype(np.float32)
+    vec_normalize = model.get_vec_normalize_env()
+    if vec_normalize is not None and vec_normalize.norm_obs:
+        if init_vec_normalize:
+            vec_normalize.obs_rms.update(observations)  # type: ignore[union-attr]
+        observations = np.asarray(vec_normalize.normalize_obs(observations), dtype=np.float32)
+    return observations
+
+
+def behaviour_clone(
+    model: BaseAlgorithm,
+    demos: str | Path | dict[str, Any] | DemoDataset,
+    n_epochs: int = 200,
+    batch_size: int = 256,
+    learning_rate: float = 1e-3,
+    validation_fraction: float = 0.1,
+    patience: int = 20,
+    init_vec_normalize: bool = True,
+    seed: int = 0,
+    progress_bar: bool = True,
+    verbose: int = 1,
+) -> BCResult:
+    """Fit the actor of ``model`` to ``demos`` (see the module docstring) and return the losses.
+
+    :param model: a DDPG, TD3, SAC, PPO or A2C model (its env defines the spaces)
+    :param demos: a ``.npz`` path, a recipe dict or a dataset
+    :param n_epochs: maximum number of passes over the training episodes
+    :param batch_size: minibatch size
+    :param learning_rate: Adam learning rate of the cloning (a fresh optimiser; the model's own
+        optimisers and their state are not touched)
+    :param validation_fraction: fraction of episodes held out (at least one if > 0)
+    :param patience: stop after this many epochs without a better validation loss
+    :param init_vec_normalize: first update the model's ``VecNormalize`` statistics with the
+        demonstration observations
+    :param seed: seeds the split and the minibatch order
+    :param progress_bar: show a progress bar over epochs
+    :param verbose: 1 prints a summary
+    """
+    if not isinstance(n_epochs, int) or n_epochs < 1:
+        raise ValueError(f"`n_epochs` must be an integer >= 1, got {n_epochs!r}")
+    if not isinstance(batch_size, int) or batch_size < 1:
+        raise ValueError(f"`batch_size` must be an integer >= 1, got {batch_size!r}")
+    if not 0 <= validation_fraction < 1:
+        raise ValueError(f"`validation_fraction` must be in [0, 1), got {validation_fraction!r}")
+    if not isinstance(patience, int) or patience < 1:
+        raise ValueError(f"`patience` must be an integer >= 1, got {patience!r}")
+    dataset = load_demos(demos)
+    dataset.check_spaces(model.observation_space, model.action_space)
+    observations = prepare_observations(model, dataset, init_vec_normalize)
+    targets = _targets(model, dataset.actions.astype(np.float32)).astype(np.float32)
+
+    rng = np.random.default_rng(seed)
+    episodes = rng.permutation(dataset.n_episodes)
+    n_val = math.ceil(validation_fraction * dataset.n_episodes) if validation_fraction > 0 and dataset.n_episodes > 1 else 0
+    validation = np.isin(dataset.episode_ids, episodes[:n_val])
+    device = model.device
+    train_obs = th.as_tensor(observations[~validation], device=device)
+    train_act = th.as_tensor(targets[~validation], device=device)
+    val_obs = th.as_tensor(observations[validation], device=device)
+    val_act = th.as_tensor(targets[validation], device=device)
+
+    params = actor_parameters(model)
+    optimizer = th.optim.Adam(params, lr=learning_rate)
+    model.policy.set_training_mode(True)
+    result = BCResult(n_train=len(train_obs), n_validation=len(val_obs))
+    best_loss, best_state, stale = math.inf, [p.detach().clone() for p in params], 0
+    bar = tqdm(range(n_epochs), desc="behaviour cloning", disable=not progress_bar, unit="epoch")
+    for epoch in bar:
+        order = th.as_tensor(rng.permutation(len(train_obs)), device=device)
+        total = 0.0
+        for start in range(0, len(order), batch_size):
+            batch = order[start : start + batch_size]
+            loss = th.nn.functional.mse_loss(_predict_actions(model, train_obs[batch]), train_act[batch])
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            total += loss.item() * len(batch)
+        result.train_losses.append(total / len(order))
+        with th.no_grad():
+            if n_val:
+                score = th.nn.functional.mse_loss(_predict_actions(model, val_obs), val_act).item()
+            else:
+                score = result.train_losses[-1]
+        result.validation_losses.append(score)
+        bar.set_postfix(train=f"{result.train_losses[-1]:.2e}", validation=f"{score:.2e}")
+        if score < best_loss:
+            best_loss, best_state, stale, result.best_epoch = score, [p.detach().clone() for p in params], 0, epoch
+        else:
+            stale += 1
+            if stale >= patience:
+                break
+    with th.no_grad():
+        for parameter, best in zip(params, best_state, strict=True):
+            parameter.copy_(best)
+    if isinstance(model, TD3):
+        model.actor_target.load_state_dict(model.actor.state_dict())
+    model.policy.set_training_mode(False)
+    if getattr(model, "_logger", None) is not None:
+        model.logger.record("bc/train_loss", result.train_losses[result.best_epoch])
+        model.logger.record("bc/validation_loss", result.validation_losses[result.best_epoch])
+        model.logger.record("bc/best_epoch", result.best_epoch)
+        model.logger.record("bc/n_epochs", len(result.train_losses))
+    if verbose:
+        print(
+            f"behaviour cloning: {len(result.train_losses)} epochs, best epoch {result.best_epoch}, "
+            f"train MSE {result.train_losses[result.best_epoch]:.2e}, validation MSE "
+            f"{result.validation_losses[result.best_epoch]:.2e} ({result.n_train} / {result.n_validation} transitions)"
+        )
+    return result
+
+
+class BCCallback(BaseCallback):
+    """Run :func:`behaviour_clone` on the model when training starts (an rl_zoo3 ``callback:``).
+
+    Put it before :class:`sb3_demos.preheat.PreheatCallback` in the list. With
+    ``rl_zoo3.train -i`` (continuing a run) remove it from the YAML: SB3 resets the step counter
+    there, so the callback cannot tell a continued run from a new one and would clone again.
+
+    :param demos: a ``.npz`` path or a recipe dict (collected and cached when missing)
+    :param verbose: verbosity level
+    :param bc_kwargs: any other argument of :func:`behaviour_clone`
+    """
+
+    def __init__(self, demos: str | dict[str, Any], verbose: int = 1, **bc_kwargs: Any) -> None:
+        super().__init__(verbose)
+        self.demos = demos
+        self.bc_kwargs = bc_kwargs
+        self.result: BCResult | None = None
+
+    def _on_training_start(self) -> None:
+        if self.result is None:
+            self.bc_kwargs.setdefault("verbose", self.verbose)
+            self.result = behaviour_clone(self.model, self.demos, **self.bc_kwargs)
+
+    def _on_step(self) -> bool:
+        return True
+
+
+class BCRegularizerCallback(BaseCallback):
+    """Add a behaviour-cloning term to the actor's loss on demonstration batches (TD3+BC style).
+
+    Before every actor optimiser step, a step pre-hook samples ``batch_size`` demonstrations and
+    adds the gradient of ``mean|Q(s, pi(s))| / alpha * MSE(pi(s), a_demo)`` to the actor's
+    gradients, so the actor's loss becomes ``-Q + mean|Q| / alpha * MSE``: the BC weight follows
+    the scale of Q (Fujimoto & Gu, 2021, with their ``alpha = 2.5``), which keeps policy
+    improvement from leaving the demonstrated actions where the critic extrapolates badly, the
+    collapse seen right after pre-heating. Gradient steps in which the actor's gradients were
+    dropped (pre-heating) are left alone, so pre-heating still freezes the actor exactly. For
+    DDPG, TD3 and SAC (deterministic action of the actor). Logs ``train/bc_loss``.
+
+    :param demos: a ``.npz`` path or a recipe dict (collected and cached when missing)
+    :param alpha: larger trusts the critic more; ``inf`` switches the term off
+    :param batch_size: demonstrations per actor step
+    :param verbose: verbosity level
+    """
+
+    def __init__(self, demos: str | dict[str, Any], alpha: float = 2.5, batch_size: int = 256, verbose: int = 0) -> None:
+        super().__init__(verbose)
+        if isinstance(alpha, bool) or not isinstance(alpha, (int, float)) or not alpha > 0:
+            raise ValueError(f"`alpha` must be a number > 0, got {alpha!r}")
+        if not isinstance(batch_size, int) or batch_size < 1:
+            raise ValueError(f"`batch_size` must be an integer >= 1, got {batch_size!r}")
+        self.demos = demos
+        self.alpha = float(alpha)
+        self.batch_size = batch_size
+        self.last_loss: float | None = None
+        self._hook: Any = None
+
+    def _on_training_start(self) -> None:
+        model = self.model
+        if not isinstance(model, (TD3, SAC)):
+            raise TypeError(f"BCRegularizerCallback supports DDPG, TD3 and SAC, got {type(model).__name__}")
+        dataset = load_demos(self.demos)
+        dataset.check_spaces(model.observation_space, model.action_space)
+        assert isinstance(dataset.observations, np.ndarray)
+        self._observations = dataset.observations.astype(np.float32)
+        self._actions = th.as_tensor(_targets(model, dataset.actions.astype(np.float32)), device=model.device)
+        self._rng = np.random.default_rng(0)
+        params = list(model.actor.parameters())
+        if self._hook is not None:
+            self._hook.remove()
+
+        def add_bc_gradient(optimizer: th.optim.Optimizer, args: Any, kwargs: Any) -> None:
+            if all(p.grad is None for p in params) or not np.isfinite(self.alpha):
+                return  # actor frozen (pre-heating) or term off
+            rows = self._rng.integers(0, len(self._observations), size=self.batch_size)
+            observations = self._observations[rows]
+            vec_normalize = model.get_vec_normalize_env()
+            if vec_normalize is not None:
+                observations = np.asarray(vec_normalize.normalize_obs(observations), dtype=np.float32)
+            obs = th.as_tensor(observations, device=model.device)
+            with th.enable_grad():
+                actions = _predict_actions(model, obs)
+                with th.no_grad():
+                    q_scale = model.critic(obs, actions)[0].abs().mean()
+                loss = q_scale / self.alpha * th.nn.functional.mse_loss(actions, self._actions[rows])
+                grads = th.autograd.grad(loss, params, allow_unused=True)
+            for parameter, grad in zip(params, grads, strict=True):
+                if grad is not None and parameter.grad is not None:
+                    parameter.grad.add_(grad)
+            self.last_loss = float(loss.detach())
+
+        self._hook = model.actor.optimizer.register_step_pre_hook(add_bc_gradient)
+
+    def _on_rollout_end(self) -> None:
+        if self.last_loss is not None:
+            self.logger.record("train/bc_loss", self.last_loss)
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_training_end(self) -> None:
+        if self._hook is not None:  # idempotent
+            self._hook.remove()
+            self._hook = None

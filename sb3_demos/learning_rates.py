@@ -1,0 +1,55 @@
+"""A learning rate for the actor different from the critic's, for DDPG, TD3 and SAC."""
+
+from __future__ import annotations
+
+import math
+
+from stable_baselines3 import SAC, TD3
+from stable_baselines3.common.callbacks import BaseCallback
+from torch.utils.hooks import RemovableHandle
+
+
+class ActorLearningRateCallback(BaseCallback):
+    """Give the actor its own learning rate (an rl_zoo3 ``callback:``); the model's ``learning_rate`` stays the critic's.
+
+    SB3 resets every optimiser's rate from the model's one schedule at each ``train()`` call, so
+    the rate cannot simply be set once. A step pre-hook on the actor's optimiser sets it right
+    before every actor step instead, after SB3's reset. The source report used 1e-4 for the actor
+    and 1e-3 for the critic; the TD3 report (seeds/001) also found a 10x lower actor rate more
+    stable. Logs ``train/actor_learning_rate``.
+
+    :param learning_rate: the actor's learning rate (> 0)
+    :param verbose: verbosity level
+    """
+
+    def __init__(self, learning_rate: float, verbose: int = 0) -> None:
+        super().__init__(verbose)
+        if isinstance(learning_rate, bool) or not isinstance(learning_rate, (int, float)) or not math.isfinite(learning_rate):
+            raise ValueError(f"`learning_rate` must be a finite number, got {learning_rate!r}")
+        if learning_rate <= 0:
+            raise ValueError(f"`learning_rate` must be > 0, got {learning_rate}")
+        self.learning_rate = float(learning_rate)
+        self._hook: RemovableHandle | None = None
+
+    def _on_training_start(self) -> None:
+        if not isinstance(self.model, (TD3, SAC)):
+            raise TypeError(f"ActorLearningRateCallback supports DDPG, TD3 and SAC, got {type(self.model).__name__}")
+        if self._hook is not None:
+            self._hook.remove()
+
+        def set_rate(optimizer, args, kwargs) -> None:  # type: ignore[no-untyped-def]
+            for group in optimizer.param_groups:
+                group["lr"] = self.learning_rate
+
+        self._hook = self.model.actor.optimizer.register_step_pre_hook(set_rate)
+
+    def _on_rollout_end(self) -> None:
+        self.logger.record("train/actor_learning_rate", self.learning_rate)
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_training_end(self) -> None:
+        if self._hook is not None:  # idempotent: rl_zoo3 may call this twice
+            self._hook.remove()
+            self._hook = None

@@ -1,0 +1,40 @@
+"""rl_zoo3 runs of the BC + pre-heating YAMLs from an empty working directory."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3 import DDPG, PPO, SAC, TD3
+from test_zoo_integration import run
+
+import sb3_demos_envs  # noqa: F401
+from sb3_demos.policies import NoiseBaseActorCriticPolicy
+
+pytestmark = pytest.mark.integration
+ENV_ID = "ReacherPenaltySparse-v0"
+ALGOS = {"td3": TD3, "ddpg": DDPG, "sac": SAC, "ppo": PPO}
+
+
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_bc_yaml_clones_then_preheats(algo: str, repo: Path, tmp_path: Path) -> None:
+    result = run(
+        ["-m", "rl_zoo3.train", "--algo", algo, "--env", ENV_ID, "--gym-packages", "sb3_demos_envs",
+         "--conf-file", str(repo / "hyperparams" / f"{algo}_bc.yml"), "-n", "300", "--seed", "1",
+         "--eval-freq", "-1", "--log-folder", "logs"],
+        tmp_path,
+    )  # fmt: skip
+    assert "behaviour cloning:" in result.stdout
+    model = ALGOS[algo].load(tmp_path / "logs" / algo / f"{ENV_ID}_1" / f"{ENV_ID}.zip")
+    if algo == "ppo":
+        assert isinstance(model.policy, NoiseBaseActorCriticPolicy) and model.policy.noise_base == 0.05
+    # 300 steps are inside the 600 pre-heating steps: the saved actor is still the cloned one,
+    # which solves the fixed-target task deterministically
+    env = gym.make(ENV_ID)
+    obs, _ = env.reset(seed=0)
+    for _ in range(21):
+        obs, _, _, _, info = env.step(model.predict(obs, deterministic=True)[0])
+    assert info["is_success"], info["distance"]
+    assert np.isfinite(info["distance"])
