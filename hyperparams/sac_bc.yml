@@ -6,9 +6,12 @@
 # DDPG setting; sb3_demos.learning_rates.ActorLearningRateCallback). Settings otherwise as hyperparams/sac.yml; departures:
 # - learning_starts 0: before learning_starts SB3 acts uniformly at random, which would replace
 #   the cloned actor (the pre-heating callback refuses to run otherwise);
-# - a behaviour-cloning term in the actor loss on demonstration batches, weighted by |Q| / 2.5
-#   (TD3+BC; sb3_demos.bc.BCRegularizerCallback): without it the cloned actor collapses right
-#   after pre-heating on every seed (docs/benchmarks.md), as the prototype found too;
+# - a behaviour-cloning term in the actor loss on demonstration batches, weighted by |Q| / 0.5
+#   (TD3+BC; sb3_demos.bc.BCRegularizerCallback), and the actor's learning rate warmed up from 0
+#   at step 600 to 1e-4 at step 1600: without them the cloned actor collapses right after
+#   pre-heating (docs/benchmarks.md), as the prototype found too. TD3+BC's own weight (2.5)
+#   still let it collapse on 3 of 3 pilot seeds, a larger BC weight without warm-up on 1 of 3
+#   (Adam's first, sign-like steps move every weight at once);
 # - BC: at most 50 epochs, batch 512, early stopping after 5 epochs without a better validation
 #   loss (the demo noise sets a floor of 0.01 on the MSE; more epochs gain nothing).
 ReacherPenaltySparse-v0:
@@ -41,8 +44,10 @@ ReacherPenaltySparse-v0:
         n_steps: 600
     - sb3_demos.learning_rates.ActorLearningRateCallback:
         learning_rate: !!float 1e-4
+        warmup_steps: 1000
+        warmup_start: 600
     - sb3_demos.bc.BCRegularizerCallback:
-        alpha: 2.5
+        alpha: 0.5
         demos:
           path: demos/ReacherPenaltySparse-v0_ik_1000.npz
           env_id: ReacherPenaltySparse-v0
@@ -81,8 +86,10 @@ ReacherPenalty-v0:
         n_steps: 600
     - sb3_demos.learning_rates.ActorLearningRateCallback:
         learning_rate: !!float 1e-4
+        warmup_steps: 1000
+        warmup_start: 600
     - sb3_demos.bc.BCRegularizerCallback:
-        alpha: 2.5
+        alpha: 0.5
         demos:
           path: demos/ReacherPenalty-v0_ik_1000.npz
           env_id: ReacherPenalty-v0
@@ -121,8 +128,10 @@ ReacherPenaltyRandomSparse-v0:
         n_steps: 600
     - sb3_demos.learning_rates.ActorLearningRateCallback:
         learning_rate: !!float 1e-4
+        warmup_steps: 1000
+        warmup_start: 600
     - sb3_demos.bc.BCRegularizerCallback:
-        alpha: 2.5
+        alpha: 0.5
         demos:
           path: demos/ReacherPenaltyRandomSparse-v0_ik_1000.npz
           env_id: ReacherPenaltyRandomSparse-v0
@@ -161,8 +170,10 @@ ReacherPenaltyRandom-v0:
         n_steps: 600
     - sb3_demos.learning_rates.ActorLearningRateCallback:
         learning_rate: !!float 1e-4
+        warmup_steps: 1000
+        warmup_start: 600
     - sb3_demos.bc.BCRegularizerCallback:
-        alpha: 2.5
+        alpha: 0.5
         demos:
           path: demos/ReacherPenaltyRandom-v0_ik_1000.npz
           env_id: ReacherPenaltyRandom-v0

@@ -64,7 +64,7 @@ def actor_optimizer(model: BaseAlgorithm) -> th.optim.Optimizer:
 
 
 def drop_gradients_before_step(
-    optimizer: th.optim.Optimizer, parameters: Iterable[th.nn.Parameter], active: Callable[[], bool]
+    optimizer: th.optim.Optimizer, parameters: Iterable[th.Tensor], active: Callable[[], bool]
 ) -> RemovableHandle:
     """Register a step pre-hook that sets ``grad = None`` on ``parameters`` while ``active()``.
 

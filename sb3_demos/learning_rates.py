@@ -18,17 +18,30 @@ class ActorLearningRateCallback(BaseCallback):
     and 1e-3 for the critic; the TD3 report (seeds/001) also found a 10x lower actor rate more
     stable. Logs ``train/actor_learning_rate``.
 
+    With ``warmup_steps > 0`` the rate rises linearly from 0 at env step ``warmup_start`` to
+    ``learning_rate`` at ``warmup_start + warmup_steps`` (0 before). After pre-heating the actor's
+    Adam state is empty, and Adam's first steps move every weight by about the full rate in the
+    direction of its gradient's sign: dozens of such coherent steps can throw a cloned policy
+    off at once. A warm-up starting where pre-heating ends lets the moment estimates settle first.
+
     :param learning_rate: the actor's learning rate (> 0)
+    :param warmup_steps: length of the linear warm-up, in env steps (0: none)
+    :param warmup_start: env step where the warm-up starts (e.g. the pre-heating length)
     :param verbose: verbosity level
     """
 
-    def __init__(self, learning_rate: float, verbose: int = 0) -> None:
+    def __init__(self, learning_rate: float, warmup_steps: int = 0, warmup_start: int = 0, verbose: int = 0) -> None:
         super().__init__(verbose)
         if isinstance(learning_rate, bool) or not isinstance(learning_rate, (int, float)) or not math.isfinite(learning_rate):
             raise ValueError(f"`learning_rate` must be a finite number, got {learning_rate!r}")
         if learning_rate <= 0:
             raise ValueError(f"`learning_rate` must be > 0, got {learning_rate}")
+        for name, value in (("warmup_steps", warmup_steps), ("warmup_start", warmup_start)):
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ValueError(f"`{name}` must be an integer >= 0, got {value!r}")
         self.learning_rate = float(learning_rate)
+        self.warmup_steps = warmup_steps
+        self.warmup_start = warmup_start
         self._hook: RemovableHandle | None = None
 
     def _on_training_start(self) -> None:
@@ -39,12 +52,18 @@ class ActorLearningRateCallback(BaseCallback):
 
         def set_rate(optimizer, args, kwargs) -> None:  # type: ignore[no-untyped-def]
             for group in optimizer.param_groups:
-                group["lr"] = self.learning_rate
+                group["lr"] = self.current_rate()
 
         self._hook = self.model.actor.optimizer.register_step_pre_hook(set_rate)
 
+    def current_rate(self) -> float:
+        if self.warmup_steps == 0:
+            return self.learning_rate
+        progress = (self.model.num_timesteps - self.warmup_start) / self.warmup_steps
+        return self.learning_rate * min(1.0, max(0.0, progress))
+
     def _on_rollout_end(self) -> None:
-        self.logger.record("train/actor_learning_rate", self.learning_rate)
+        self.logger.record("train/actor_learning_rate", self.current_rate())
 
     def _on_step(self) -> bool:
         return True

@@ -1,4 +1,4 @@
-"""A PPO/A2C policy whose Gaussian action std has a floor: ``std = noise_base + exp(log_std)``."""
+"""Policies: PPO/A2C with a noise base (``std = noise_base + exp(log_std)``), and zero-initialised residual policies."""
 
 from __future__ import annotations
 
@@ -8,6 +8,8 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.distributions import DiagGaussianDistribution
 from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.sac.policies import SACPolicy
+from stable_baselines3.td3.policies import TD3Policy
 from torch.distributions import Normal
 
 
@@ -78,3 +80,48 @@ class NoiseBaseActorCriticPolicy(ActorCriticPolicy):
         data = super()._get_constructor_parameters()
         data["noise_base"] = self._noise_base
         return data
+
+
+def _zero_last_linear(module: th.nn.Module) -> None:
+    linears = [m for m in module.modules() if isinstance(m, th.nn.Linear)]
+    if not linears:
+        raise TypeError(f"no linear output layer in {module}")
+    with th.no_grad():
+        linears[-1].weight.zero_()
+        if linears[-1].bias is not None:
+            linears[-1].bias.zero_()
+
+
+class ResidualTD3Policy(TD3Policy):
+    """TD3/DDPG policy whose actor's output layer starts at zero (residual learning).
+
+    With :class:`sb3_demos.wrappers.ResidualActionWrapper` the first deterministic actions are
+    then exactly zero corrections, i.e. the base controller itself. Only the initialisation
+    differs from ``TD3Policy``; a loaded model keeps its trained weights. Use
+    ``policy: sb3_demos.policies.ResidualTD3Policy`` for ``td3`` and ``ddpg``.
+    """
+
+    def _build(self, lr_schedule: Any) -> None:
+        super()._build(lr_schedule)
+        _zero_last_linear(self.actor.mu)
+        self.actor_target.load_state_dict(self.actor.state_dict())
+
+
+class ResidualSACPolicy(SACPolicy):
+    """SAC policy whose Gaussian mean layer starts at zero (the log-std layer is unchanged).
+
+    The deterministic action ``tanh(mean)`` is then exactly zero at first; see
+    :class:`ResidualTD3Policy`.
+    """
+
+    def _build(self, lr_schedule: Any) -> None:
+        super()._build(lr_schedule)
+        _zero_last_linear(self.actor.mu)
+
+
+class ResidualActorCriticPolicy(NoiseBaseActorCriticPolicy):
+    """PPO/A2C policy (with the noise base of its parent) whose action mean layer starts at zero."""
+
+    def _build(self, lr_schedule: Any) -> None:
+        super()._build(lr_schedule)
+        _zero_last_linear(self.action_net)

@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections import deque
 
 import numpy as np
-import torch as th
 from stable_baselines3 import SAC, TD3
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise, VectorizedActionNoise
@@ -114,7 +113,7 @@ class PreheatCallback(BaseCallback):
         is_active = lambda: self.active  # noqa: E731
         self._hooks.append(drop_gradients_before_step(actor_optimizer(model), actor_parameters(model), is_active))
         if isinstance(model, SAC) and model.ent_coef_optimizer is not None:
-            assert isinstance(model.log_ent_coef, th.nn.Parameter)
+            assert model.log_ent_coef is not None
             self._hooks.append(drop_gradients_before_step(model.ent_coef_optimizer, [model.log_ent_coef], is_active))
         self.active = True
         self.end_step = None

@@ -196,3 +196,15 @@ def test_noise_base_policy_std_and_save_load(tmp_path) -> None:  # type: ignore[
     assert isinstance(loaded.policy, NoiseBaseActorCriticPolicy) and loaded.policy.noise_base == 0.3
     with pytest.raises(ValueError, match="noise_base"):
         PPO(NoiseBaseActorCriticPolicy, gym.make(ENV_ID), policy_kwargs={"noise_base": -1.0})
+
+
+def test_actor_learning_rate_warmup() -> None:
+    model = make(TD3, learning_rate=1e-3)
+    rates: list[tuple[int, float]] = []
+    model.actor.optimizer.register_step_post_hook(lambda o, a, k: rates.append((model.num_timesteps, o.param_groups[0]["lr"])))
+    model.learn(60, callback=ActorLearningRateCallback(1e-4, warmup_steps=20, warmup_start=20))
+    for step, rate in rates:
+        assert rate == pytest.approx(1e-4 * min(1.0, max(0.0, (step - 20) / 20)))
+    assert rates[0][1] == 0.0 and rates[-1][1] == pytest.approx(1e-4)
+    with pytest.raises(ValueError, match="warmup_steps"):
+        ActorLearningRateCallback(1e-4, warmup_steps=-1)

@@ -38,3 +38,49 @@ def test_bc_yaml_clones_then_preheats(algo: str, repo: Path, tmp_path: Path) -> 
         obs, _, _, _, info = env.step(model.predict(obs, deterministic=True)[0])
     assert info["is_success"], info["distance"]
     assert np.isfinite(info["distance"])
+
+
+def test_cli_bc_model_continues_with_rl_zoo3(repo: Path, tmp_path: Path) -> None:
+    run(
+        ["-m", "sb3_demos.cli", "collect", "--env", ENV_ID, "--episodes", "30", "--noise-std", "0.1",
+         "--output", "demos/d.npz", "--no-progress-bar"],
+        tmp_path,
+    )  # fmt: skip
+    run(
+        ["-m", "sb3_demos.cli", "bc", "--algo", "td3", "--env", ENV_ID, "--demos", "demos/d.npz",
+         "--output", "bc_td3.zip", "--epochs", "60", "--no-progress-bar"],
+        tmp_path,
+    )  # fmt: skip
+    cloned = TD3.load(tmp_path / "bc_td3.zip")
+    assert cloned.batch_size == 640  # built from hyperparams/td3.yml
+    env = gym.make(ENV_ID)
+    obs, _ = env.reset(seed=0)
+    for _ in range(21):
+        obs, _, _, _, info = env.step(cloned.predict(obs, deterministic=True)[0])
+    assert info["is_success"]
+    run(
+        ["-m", "rl_zoo3.train", "--algo", "td3", "--env", ENV_ID, "--gym-packages", "sb3_demos_envs",
+         "--conf-file", str(repo / "hyperparams" / "td3.yml"), "-i", "bc_td3.zip", "-n", "50", "--seed", "1",
+         "--eval-freq", "-1", "--log-folder", "logs"],
+        tmp_path,
+    )  # fmt: skip
+    continued = TD3.load(tmp_path / "logs" / "td3" / f"{ENV_ID}_1" / f"{ENV_ID}.zip")
+    assert continued.num_timesteps == 50
+
+
+def test_residual_yaml_train_then_enjoy(repo: Path, tmp_path: Path) -> None:
+    run(
+        ["-m", "rl_zoo3.train", "--algo", "td3", "--env", ENV_ID, "--gym-packages", "sb3_demos_envs",
+         "--conf-file", str(repo / "hyperparams" / "td3_residual.yml"), "-n", "200", "--seed", "1",
+         "--eval-freq", "100", "--eval-episodes", "1", "--log-folder", "logs"],
+        tmp_path,
+    )  # fmt: skip
+    evaluations = np.load(tmp_path / "logs" / "td3" / f"{ENV_ID}_1" / "evaluations.npz")
+    # the eval env carries the same wrapper and IK base: the zero residual scores what the expert does
+    np.testing.assert_array_equal(evaluations["results"][:, 0], [252.0, 252.0])
+    enjoy = run(
+        ["-m", "rl_zoo3.enjoy", "--algo", "td3", "--env", ENV_ID, "--gym-packages", "sb3_demos_envs", "-f", "logs",
+         "-n", "42", "--no-render"],
+        tmp_path,
+    )  # fmt: skip
+    assert "Mean reward: 252.00" in enjoy.stdout

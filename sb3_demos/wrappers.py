@@ -1,0 +1,92 @@
+"""Residual policy learning: the agent corrects a frozen base controller."""
+
+from __future__ import annotations
+
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from sb3_demos.experts import Predictor, load_expert
+
+
+class ResidualActionWrapper(gym.Wrapper):
+    """Execute ``clip(base(obs) + residual_scale * a_res, low, high)``; the agent chooses ``a_res``.
+
+    The agent's action space is ``Box(-1, 1)`` of the env's action shape, so SB3 stores the
+    *residual* action in its buffers and the critic learns ``Q(s, a_res)``. The base is frozen:
+    the env's IK expert (``"ik"``), any ``"module:attr"`` predictor, or a saved SB3 model file
+    (for example a behaviour-cloned policy from ``sb3-demos bc``); it acts deterministically on
+    the raw observation, since rl_zoo3 puts its ``env_wrapper`` inside ``VecNormalize``. Use it
+    as an rl_zoo3 ``env_wrapper`` with kwargs; the eval env and ``rl_zoo3.enjoy`` rebuild it the
+    same way. With a zero-initialised residual output (``sb3_demos.policies.Residual*Policy``) and
+    no noise, the agent reproduces the base exactly. ``info`` gets ``base_action`` and
+    ``residual_action``.
+
+    ``observe_base_action`` (default off) appends the base action to a Box observation. It is off
+    because the base acts on the observation alone, so its action adds no information the policy
+    could not compute, while it changes the observation space (a base-free model and its
+    ``VecNormalize`` statistics no longer fit) and makes the input depend on the base's version.
+
+    Out-of-range agent actions are clipped to [-1, 1] by design, and the sum to the env's bounds;
+    non-finite ones raise ``ValueError``.
+
+    :param env: the env to wrap (Box action space)
+    :param base: ``"ik"``, ``"module:attr"``, a model path, or an object with ``predict``
+    :param residual_scale: largest correction, in env action units (0.2 of a Reacher action = 6 degrees)
+    :param observe_base_action: append the base action to the observation (Box observations only)
+    """
+
+    def __init__(self, env: gym.Env, base: Any = "ik", residual_scale: float = 0.2, observe_base_action: bool = False) -> None:
+        super().__init__(env)
+        action_space = env.action_space
+        if not isinstance(action_space, spaces.Box):
+            raise TypeError(f"ResidualActionWrapper needs a Box action space, got {action_space}")
+        if isinstance(residual_scale, bool) or not isinstance(residual_scale, (int, float)) or not residual_scale > 0:
+            raise ValueError(f"`residual_scale` must be a number > 0, got {residual_scale!r}")
+        if not np.isfinite(residual_scale):
+            raise ValueError(f"`residual_scale` must be finite, got {residual_scale!r}")
+        if observe_base_action and not isinstance(env.observation_space, spaces.Box):
+            raise TypeError("`observe_base_action` needs a Box observation space")
+        self.base: Predictor = load_expert(base, env)
+        self.base_spec = str(base)
+        self.residual_scale = float(residual_scale)
+        self.observe_base_action = observe_base_action
+        self._low = action_space.low.astype(np.float64)
+        self._high = action_space.high.astype(np.float64)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=action_space.shape, dtype=np.float32)
+        if observe_base_action:
+            obs_space = env.observation_space
+            assert isinstance(obs_space, spaces.Box)
+            self.observation_space = spaces.Box(
+                np.concatenate((obs_space.low.ravel(), action_space.low)).astype(np.float32),
+                np.concatenate((obs_space.high.ravel(), action_space.high)).astype(np.float32),
+                dtype=np.float32,
+            )
+        self._base_action = np.zeros(action_space.shape)
+
+    def _observe(self, observation: Any) -> Any:
+        self._last_obs = observation
+        self._base_action = np.asarray(self.base.predict(observation, deterministic=True)[0], dtype=np.float64)
+        if self.observe_base_action:
+            return np.concatenate((np.asarray(observation, dtype=np.float32).ravel(), self._base_action.astype(np.float32)))
+        return observation
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
+        observation, info = self.env.reset(seed=seed, options=options)
+        return self._observe(observation), info
+
+    def step(self, action: np.ndarray) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        residual = np.asarray(action, dtype=np.float64)
+        if residual.shape != self.action_space.shape:
+            raise ValueError(f"residual action must have shape {self.action_space.shape}, got {residual.shape}")
+        if not np.isfinite(residual).all():
+            raise ValueError(f"residual action must be finite, got {residual}")
+        residual = np.clip(residual, -1.0, 1.0)
+        base_action = self._base_action
+        executed = np.clip(base_action + self.residual_scale * residual, self._low, self._high)
+        observation, reward, terminated, truncated, info = self.env.step(executed.astype(self.env.action_space.dtype))
+        info["base_action"] = base_action
+        info["residual_action"] = residual
+        return self._observe(observation), reward, terminated, truncated, info
