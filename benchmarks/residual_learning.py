@@ -1,0 +1,120 @@
+"""Residual TD3 on the IK expert and on a weak BC base (issue: residual policy).
+
+    python benchmarks/residual_learning.py --seeds 5
+
+A. ReacherPenaltySparse-v0, hyperparams/td3_residual.yml (IK base, residual scale 0.2, zero
+   initial residual, 600 pre-heating steps with noise x5), 10 000 steps, deterministic eval every
+   250 steps. Fixed start and target: each eval is one episode, success 0 or 1.
+B. ReacherPenaltyRandomSparse-v0, hyperparams/td3_residual_bc.yml with a deliberately weak base:
+   TD3 behaviour-cloned from 50 IK demos (`sb3-demos bc`), 20 000 steps. The base alone and each
+   final residual model are evaluated on the same 200 episodes (reset seeds 10 000..10 199).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from report import machine, write_section
+from stable_baselines3 import TD3
+from zoo_runs import REPO, Run, evaluations, run_all
+
+import sb3_demos_envs  # noqa: F401
+from sb3_demos.wrappers import ResidualActionWrapper
+
+RANDOM_ID = "ReacherPenaltyRandomSparse-v0"
+BASE = f"models/bc_td3_{RANDOM_ID}_50.zip"
+
+
+def make_weak_base(root: Path) -> None:
+    if (root / BASE).exists():
+        return
+    root.mkdir(parents=True, exist_ok=True)
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    demos = f"demos/{RANDOM_ID}_ik_50.npz"
+    for args in (
+        ["collect", "--env", RANDOM_ID, "--episodes", "50", "--noise-std", "0.1", "--seed", "0", "--output", demos],
+        ["bc", "--algo", "td3", "--env", RANDOM_ID, "--demos", demos, "--output", BASE, "--seed", "0"],
+    ):
+        subprocess.run([sys.executable, "-m", "sb3_demos.cli", *args, "--no-progress-bar"], cwd=root, env=env, check=True)
+
+
+def success_on_fixed_episodes(predict, env: gym.Env, n: int = 200) -> tuple[float, float]:  # type: ignore[no-untyped-def]
+    successes, returns = [], []
+    for episode in range(n):
+        obs, _ = env.reset(seed=10_000 + episode)
+        total, done = 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, info = env.step(predict(obs))
+            total += float(reward)
+            done = terminated or truncated
+        successes.append(info["is_success"])
+        returns.append(total)
+    return float(np.mean(successes)), float(np.mean(returns))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--root", type=Path, default=REPO / "benchmarks" / "results" / "residual")
+    args = parser.parse_args()
+    make_weak_base(args.root)
+    fixed = [Run("td3", "ReacherPenaltySparse-v0", "td3_residual.yml", s, 10_000, "ik_base") for s in range(args.seeds)]
+    weak = [Run("td3", RANDOM_ID, "td3_residual_bc.yml", s, 20_000, "bc50_base") for s in range(args.seeds)]
+    timing_a = run_all(fixed, args.root, eval_freq=250)
+    timing_b = run_all(weak, args.root, eval_freq=2000)
+
+    base_return = 252.0  # the IK expert's deterministic return on the fixed task (benchmarks/expert_quality.py)
+    rows_a = [
+        "| seed | eval success at step 250 | lowest eval success, 250..10 000 | final eval return (IK base: 252) "
+        "| steps on target in the final episode (base: 12) |",
+        "|---|---|---|---|---|",
+    ]
+    kept = 0
+    for run in fixed:
+        curve = evaluations(run, args.root)
+        final = curve["returns"][-1]
+        kept += bool(curve["success"].min() >= 0.8 and final >= base_return)
+        # sparse return = 20 * on_target - (21 - on_target) without zone entries
+        on_target = (final + 21) / 21
+        rows_a.append(
+            f"| {run.seed} | {curve['success'][0]:.0%} | {curve['success'].min():.0%} | {final:.0f} | {on_target:.0f} |"
+        )
+    rows_a.append(f"\nSeeds that never fell below 80% and ended with a return >= the base's: {kept}/{len(fixed)}.")
+
+    env = gym.make(RANDOM_ID)
+    base_model = TD3.load(args.root / BASE)
+    base_success, base_ret = success_on_fixed_episodes(lambda o: base_model.predict(o, deterministic=True)[0], env)
+    rows_b = [
+        "| policy | success on 200 fixed episodes | mean return |",
+        "|---|---|---|",
+        f"| BC base alone (50 demos) | {base_success:.1%} | {base_ret:.1f} |",
+    ]
+    gains = []
+    for run in weak:
+        model = TD3.load(run.run_dir(args.root) / f"{RANDOM_ID}.zip")
+        wrapped = ResidualActionWrapper(gym.make(RANDOM_ID), base=str(args.root / BASE), residual_scale=0.2)
+        success, ret = success_on_fixed_episodes(lambda o, m=model: m.predict(o, deterministic=True)[0], wrapped)
+        gains.append(success - base_success)
+        rows_b.append(f"| residual TD3, seed {run.seed}, 20 000 steps | {success:.1%} | {ret:.1f} |")
+    rows_b.append(
+        f"\nGain over the base: {np.mean(gains) * 100:+.1f} points on average; seeds with >= +20 points: "
+        f"{sum(g >= 0.2 for g in gains)}/{len(gains)}."
+    )
+    header = (
+        f"Command: `python benchmarks/residual_learning.py --seeds {args.seeds}` (A: {timing_a}; B: {timing_b}; {machine()})."
+    )
+    write_section(
+        "residual-learning",
+        header + "\n\nA. IK base, `ReacherPenaltySparse-v0`:\n\n" + "\n".join(rows_a)
+        + f"\n\nB. Weak BC base, `{RANDOM_ID}`:\n\n" + "\n".join(rows_b),
+    )  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
