@@ -79,7 +79,7 @@ def save_gif(model: TD3, path: Path) -> None:
     for _ in range(21):
         obs, *_ = env.step(model.predict(obs, deterministic=True)[0])
         frames.append(env.render())
-    images = [Image.fromarray(frame).resize((250, 250)) for frame in frames]
+    images = [Image.fromarray(np.asarray(frame)).resize((250, 250)) for frame in frames]
     images[0].save(path, save_all=True, append_images=images[1:], duration=150, loop=0)
 
 
