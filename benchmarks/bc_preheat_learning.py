@@ -8,7 +8,8 @@ run per seed, deterministic evaluation every 100 steps:
 * ``recipe``: hyperparams/{algo}_bc.yml as shipped (BC from 1000 IK demos, 600 pre-heating
   steps, actor lr 1e-4, BC term in the actor loss);
 * ``no pre-heating``: the same with ``PreheatCallback(n_steps=0)`` (the report's Fig. 14 drop);
-* ``report``: pre-heating but no BC term in the actor loss (the report's recipe as it was).
+* ``no BC term``: pre-heating (and the actor lr warm-up) but no BC term in the actor loss,
+  which is closest to the report's recipe (run folder label: ``report``).
 
 The ablation YAMLs are generated from the shipped ones into the results folder. The cloned
 policy's own success is the eval success during pre-heating (the actor is frozen until step
@@ -28,6 +29,7 @@ from zoo_runs import REPO, Run, evaluations, run_all
 
 ENV_IDS = ("ReacherPenaltySparse-v0", "ReacherPenalty-v0")
 SETTINGS = ("recipe", "no pre-heating", "report")
+DISPLAY = {"recipe": "recipe", "no pre-heating": "no pre-heating", "report": "no BC term"}
 
 
 def ablation(algo: str, setting: str, root: Path) -> str:
@@ -92,7 +94,7 @@ def main() -> None:
                 ret = np.mean([c["returns"][-1] for c in curves.values()])
                 bc = np.mean(list(bc_success.values()))
                 rows.append(
-                    f"| `{env_id}` | {algo} | {setting} | {bc:.0%} | {kept}/{len(curves)} | {worst:.2f} "
+                    f"| `{env_id}` | {algo} | {DISPLAY[setting]} | {bc:.0%} | {kept}/{len(curves)} | {worst:.2f} "
                     f"| {final}/{len(curves)} | {ret:.1f} |"
                 )
     header = (
