@@ -47,6 +47,7 @@ def test_ddpgfd_yaml_trains_and_saves_the_demos(algo: str, repo: Path, tmp_path:
 def test_td3_ddpgfd_continue_with_i_and_enjoy(repo: Path, tmp_path: Path) -> None:
     logs = train_ddpgfd(repo, tmp_path, "td3", 500)
     first = load_buffer(logs / f"{ENV_ID}_1" / "replay_buffer.pkl")
+    assert first.n_demos == 21_000 and first.pos == 500
     # continue training: rl_zoo3 loads replay_buffer.pkl beside the model, demo part included
     shutil.rmtree(tmp_path / "demos")  # the pickled buffer must not need the file
     train_ddpgfd(repo, tmp_path, "td3", 100, "-i", str(logs / f"{ENV_ID}_1" / f"{ENV_ID}.zip"))
