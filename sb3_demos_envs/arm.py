@@ -23,8 +23,9 @@ for the links).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from itertools import pairwise
+from typing import Any, cast
 
 import numpy as np
 import pymunk
@@ -32,6 +33,25 @@ import pymunk
 from sb3_demos_envs.layout import ArenaLayout
 
 _ARM_GROUP = 1  # links share a group: they never collide with each other
+
+
+# pymunk routes every attribute assignment through a typing mixin's Python ``__setattr__`` that
+# only forwards to ``object.__setattr__``: in this hot loop it costs ~20% of an env step, so the
+# properties' own setters (and the angle getter) are called directly (same effect).
+def _accessor(cls: type, name: str, setter: bool = True) -> Callable[..., Any]:
+    prop = cast(property, getattr(cls, name))
+    function = prop.fset if setter else prop.fget
+    if function is None:
+        raise TypeError(f"{cls.__name__}.{name} is not a settable property")
+    return function
+
+
+_set_rate = _accessor(pymunk.SimpleMotor, "rate")
+_set_angle = _accessor(pymunk.Body, "angle")
+_set_position = _accessor(pymunk.Body, "position")
+_set_velocity = _accessor(pymunk.Body, "velocity")
+_set_angular_velocity = _accessor(pymunk.Body, "angular_velocity")
+_get_angle = _accessor(pymunk.Body, "angle", setter=False)
 
 
 class PymunkArm:
@@ -105,15 +125,15 @@ class PymunkArm:
         x, y = self.layout.base
         for body, angle, length in zip(self.bodies, angles, self.layout.link_lengths, strict=True):
             phi += float(angle)
-            body.angle = phi
-            body.position = (x, y)
-            body.velocity = (0.0, 0.0)
-            body.angular_velocity = 0.0
+            _set_angle(body, phi)
+            _set_position(body, (x, y))
+            _set_velocity(body, (0.0, 0.0))
+            _set_angular_velocity(body, 0.0)
             x, y = x - length * math.sin(phi), y + length * math.cos(phi)
 
     def angles(self) -> list[float]:
         """Relative joint angles, read from the bodies' orientations."""
-        absolute = [body.angle for body in self.bodies]
+        absolute = [_get_angle(body) for body in self.bodies]
         return [absolute[0]] + [b - a for a, b in pairwise(absolute)]
 
     def points(self) -> list[tuple[float, float]]:
@@ -135,7 +155,7 @@ class PymunkArm:
             current = self.angles() if k else start
             for motor, target, angle in zip(motors, targets, current, strict=True):
                 # SimpleMotor drives parent.w - child.w to `rate`, hence the sign.
-                motor.rate = (angle - target) / remaining
+                _set_rate(motor, (angle - target) / remaining)
             self.space.step(dt)
         self.set_angles(self.angles())
 
