@@ -1,6 +1,6 @@
 """Residual TD3 on the IK expert and on a weak BC base (issue: residual policy).
 
-    python benchmarks/residual_learning.py --seeds 5
+    python benchmarks/residual_learning.py --seeds 5 --weak-seeds 3
 
 A. ReacherPenaltySparse-v0, hyperparams/td3_residual.yml (IK base, residual scale 0.2, zero
    initial residual, 600 pre-heating steps with noise x5), 10 000 steps, deterministic eval every
@@ -60,12 +60,13 @@ def success_on_fixed_episodes(predict, env: gym.Env, n: int = 200) -> tuple[floa
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--seeds", type=int, default=5, help="seeds of part A")
+    parser.add_argument("--weak-seeds", type=int, default=3, help="seeds of part B (20 000 steps each)")
     parser.add_argument("--root", type=Path, default=REPO / "benchmarks" / "results" / "residual")
     args = parser.parse_args()
     make_weak_base(args.root)
     fixed = [Run("td3", "ReacherPenaltySparse-v0", "td3_residual.yml", s, 10_000, "ik_base") for s in range(args.seeds)]
-    weak = [Run("td3", RANDOM_ID, "td3_residual_bc.yml", s, 20_000, "bc50_base") for s in range(args.seeds)]
+    weak = [Run("td3", RANDOM_ID, "td3_residual_bc.yml", s, 20_000, "bc50_base") for s in range(args.weak_seeds)]
     timing_a = run_all(fixed, args.root, eval_freq=250)
     timing_b = run_all(weak, args.root, eval_freq=2000)
 
@@ -107,7 +108,8 @@ def main() -> None:
         f"{sum(g >= 0.2 for g in gains)}/{len(gains)}."
     )
     header = (
-        f"Command: `python benchmarks/residual_learning.py --seeds {args.seeds}` (A: {timing_a}; B: {timing_b}; {machine()})."
+        f"Command: `python benchmarks/residual_learning.py --seeds {args.seeds} --weak-seeds {args.weak_seeds}` "
+        f"(A: {timing_a}; B: {timing_b}; {machine()})."
     )
     write_section(
         "residual-learning",
