@@ -93,9 +93,6 @@ def main(argv: list[str] | None = None) -> None:
     out = args.output.resolve()
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    run_dir = out / "logs" / "td3" / f"{ENV_ID}_1"
-    if run_dir.exists():
-        raise SystemExit(f"{run_dir} exists: remove {out / 'logs'} or pass another --output")
     print(f"[1/3] training TD3 with the demo buffer on {ENV_ID} for {args.n_timesteps} steps (rl_zoo3) ...", flush=True)
     command = [
         sys.executable, "-m", "rl_zoo3.train", "--algo", "td3", "--env", ENV_ID, "--gym-packages", "sb3_demos_envs",
@@ -104,6 +101,9 @@ def main(argv: list[str] | None = None) -> None:
     ]  # fmt: skip
     subprocess.run(command, cwd=out, check=True, env={**os.environ, "OMP_NUM_THREADS": os.environ.get("OMP_NUM_THREADS", "1")})
     print(f"      done in {time.perf_counter() - start:.0f} s", flush=True)
+    # rl_zoo3 numbers runs ReacherPenaltySparse-v0_1, _2, ...: a repeated quickstart uses the newest
+    runs = sorted((out / "logs" / "td3").glob(f"{ENV_ID}_*"), key=lambda p: int(p.name.rsplit("_", 1)[1]))
+    run_dir = runs[-1]
 
     print(f"[2/3] evaluating the trained policy and the IK expert on {args.eval_episodes} episodes ...", flush=True)
     model = TD3.load(run_dir / f"{ENV_ID}.zip")
