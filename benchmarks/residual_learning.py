@@ -73,7 +73,7 @@ def main() -> None:
     base_return = 252.0  # the IK expert's deterministic return on the fixed task (benchmarks/expert_quality.py)
     rows_a = [
         "| seed | eval success at step 250 | lowest eval success, 250..10 000 | final eval return (IK base: 252) "
-        "| steps on target in the final episode (base: 12) |",
+        "| steps on target in the final episode (base: 13) |",
         "|---|---|---|---|---|",
     ]
     kept = 0
