@@ -13,7 +13,7 @@ from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_demos.collection import load_demos
-from sb3_demos.demos import DemoDataset
+from sb3_demos.demos import DemoDataset, scale_actions
 
 
 class DemoReplayBuffer(ReplayBuffer):
@@ -122,7 +122,7 @@ class DemoReplayBuffer(ReplayBuffer):
         dataset.check_spaces(self.observation_space, self.action_space)
         assert isinstance(dataset.observations, np.ndarray) and isinstance(dataset.next_observations, np.ndarray)
         low, high = self.action_space.low, self.action_space.high  # type: ignore[attr-defined]
-        scaled_actions = 2.0 * (dataset.actions.reshape(len(dataset), -1) - low) / (high - low) - 1.0
+        scaled_actions = scale_actions(dataset.actions.reshape(len(dataset), -1), low, high)
         timeouts = dataset.truncated & ~dataset.terminated
         if not self.handle_timeout_termination:  # then SB3 treats time-limit ends as terminal: same here
             timeouts = np.zeros_like(timeouts)

@@ -19,7 +19,7 @@ import numpy as np
 from gymnasium import spaces
 from tqdm.auto import tqdm
 
-from sb3_demos.demos import DemoDataset, concatenate_observations, describe_space
+from sb3_demos.demos import DemoDataset, concatenate_observations, describe_space, scale_actions, unscale_actions
 from sb3_demos.experts import load_expert
 
 
@@ -88,10 +88,10 @@ def collect_demos(
         done, touched, info = False, False, dict[str, Any]()
         while not done:
             action, _ = predictor.predict(obs, deterministic=True)
-            scaled = 2.0 * (np.asarray(action, dtype=np.float64) - low) / (high - low) - 1.0
+            scaled = scale_actions(action, low, high)
             if noise_std > 0:
                 scaled = scaled + rng.normal(0.0, noise_std, size=scaled.shape)
-            executed = (low + (np.clip(scaled, -1.0, 1.0) + 1.0) * 0.5 * (high - low)).astype(action_space.dtype)
+            executed = unscale_actions(np.clip(scaled, -1.0, 1.0), low, high).astype(action_space.dtype)
             next_obs, reward, term, trunc, info = env.step(executed)
             observations.append(obs)
             next_observations.append(next_obs)

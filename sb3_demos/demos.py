@@ -43,6 +43,16 @@ def describe_space(space: spaces.Space) -> dict[str, Any]:
     raise TypeError(f"demonstrations support Box and Dict-of-Box spaces, got {space}")
 
 
+def scale_actions(actions: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """Actions in env units mapped to [-1, 1], as SB3's ``policy.scale_action`` maps them."""
+    return 2.0 * (np.asarray(actions, dtype=np.float64) - low) / (high - low) - 1.0
+
+
+def unscale_actions(scaled: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """The inverse of :func:`scale_actions`."""
+    return low + (np.asarray(scaled, dtype=np.float64) + 1.0) * 0.5 * (high - low)
+
+
 def _obs_keys(observations: Observations, prefix: str) -> dict[str, np.ndarray]:
     if isinstance(observations, dict):
         return {f"{prefix}/{key}": value for key, value in observations.items()}

@@ -145,14 +145,18 @@ class PreheatCallback(BaseCallback):
         before, recent = np.mean(values[: self.plateau_window]), np.mean(values[self.plateau_window :])
         return bool(recent > before * (1.0 - self.plateau_tolerance))
 
+    def _restore_noise(self) -> None:
+        if self._noise_scaled:
+            self._scale_noise(1.0)
+            self._noise_scaled = False
+
     def _last_step(self) -> int:
         return self.n_steps if self.end_step is None else self.end_step
 
     def _on_step(self) -> bool:
         # the action of the next env step is sampled after this: normal noise from step n_steps + 1
-        if self._noise_scaled and self.num_timesteps >= self._last_step():
-            self._scale_noise(1.0)
-            self._noise_scaled = False
+        if self.num_timesteps >= self._last_step():
+            self._restore_noise()
         return True
 
     def _on_rollout_end(self) -> None:
@@ -165,9 +169,7 @@ class PreheatCallback(BaseCallback):
             self._release()
         elif self.end_step is None and self.stop_on_plateau and self._plateaued():
             self.end_step = self.num_timesteps  # this rollout's gradient steps are the last frozen ones
-            if self._noise_scaled:
-                self._scale_noise(1.0)
-                self._noise_scaled = False
+            self._restore_noise()
 
     def _on_training_end(self) -> None:
         # rl_zoo3 may call this twice on the first listed callback: idempotent
