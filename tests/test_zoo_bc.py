@@ -1,4 +1,9 @@
-"""rl_zoo3 runs of the BC + pre-heating YAMLs from an empty working directory."""
+"""rl_zoo3 runs of the BC + pre-heating YAMLs.
+
+The TD3 run starts from an empty working directory (its BC callback collects the demos on the
+fly); the other algorithms start from a copy of that same recipe (``seeded_cwd``), which is what
+the runs would collect, to keep the suite fast.
+"""
 
 from __future__ import annotations
 
@@ -19,15 +24,18 @@ ALGOS = {"td3": TD3, "ddpg": DDPG, "sac": SAC, "ppo": PPO}
 
 
 @pytest.mark.parametrize("algo", sorted(ALGOS))
-def test_bc_yaml_clones_then_preheats(algo: str, repo: Path, tmp_path: Path) -> None:
+def test_bc_yaml_clones_then_preheats(algo: str, repo: Path, tmp_path: Path, request: pytest.FixtureRequest) -> None:
+    cwd = tmp_path if algo == "td3" else request.getfixturevalue("seeded_cwd")
+    collected = not (cwd / "demos").exists()
     result = run(
         ["-m", "rl_zoo3.train", "--algo", algo, "--env", ENV_ID, "--gym-packages", "sb3_demos_envs",
          "--conf-file", str(repo / "hyperparams" / f"{algo}_bc.yml"), "-n", "300", "--seed", "1",
          "--eval-freq", "-1", "--log-folder", "logs"],
-        tmp_path,
+        cwd,
     )  # fmt: skip
     assert "behaviour cloning:" in result.stdout
-    model = ALGOS[algo].load(tmp_path / "logs" / algo / f"{ENV_ID}_1" / f"{ENV_ID}.zip")
+    assert ("saved demonstrations to" in result.stdout) == collected
+    model = ALGOS[algo].load(cwd / "logs" / algo / f"{ENV_ID}_1" / f"{ENV_ID}.zip")
     if algo == "ppo":
         assert isinstance(model.policy, NoiseBaseActorCriticPolicy) and model.policy.noise_base == 0.05
     # 300 steps are inside the 600 pre-heating steps: the saved actor is still the cloned one,

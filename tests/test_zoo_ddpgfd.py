@@ -1,4 +1,8 @@
-"""rl_zoo3 runs of the DDPGfD YAMLs from an empty working directory (demos collected on the fly)."""
+"""rl_zoo3 runs of the DDPGfD YAMLs.
+
+The TD3 run starts from an empty working directory (the buffer collects the demos on the fly);
+DDPG and SAC start from a copy of that same recipe (``seeded_cwd``) to keep the suite fast.
+"""
 
 from __future__ import annotations
 
@@ -35,9 +39,9 @@ def load_buffer(path: Path) -> DemoReplayBuffer:
 
 
 @pytest.mark.parametrize("algo", ["ddpg", "sac"])
-def test_ddpgfd_yaml_trains_and_saves_the_demos(algo: str, repo: Path, tmp_path: Path) -> None:
-    logs = train_ddpgfd(repo, tmp_path, algo, 500)
-    demos = DemoDataset.load(tmp_path / "demos" / f"{ENV_ID}_ik_1000.npz")
+def test_ddpgfd_yaml_trains_and_saves_the_demos(algo: str, repo: Path, seeded_cwd: Path) -> None:
+    logs = train_ddpgfd(repo, seeded_cwd, algo, 500)
+    demos = DemoDataset.load(seeded_cwd / "demos" / f"{ENV_ID}_ik_1000.npz")
     assert demos.n_episodes == 1000 and demos.metadata["noise_std"] == 0.1
     buffer = load_buffer(logs / f"{ENV_ID}_1" / "replay_buffer.pkl")
     assert buffer.n_demos == 21_000 and buffer.pos == 500 and buffer.demo_ratio == 0.5
