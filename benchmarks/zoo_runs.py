@@ -116,3 +116,29 @@ def evaluations(run: Run, root: Path) -> dict[str, np.ndarray]:
         "returns": data["results"].mean(axis=1),
         "success": data["successes"].mean(axis=1) if "successes" in data.files else np.full(len(data["timesteps"]), np.nan),
     }
+
+
+def training_episodes(run: Run, root: Path) -> dict[str, np.ndarray]:
+    """Training episodes of a run from its Monitor file (``monitor_kwargs`` info keywords).
+
+    ``timesteps`` is the env step at which each episode ended; ``distance``, ``is_success`` and
+    ``penalty_steps`` are the env's ``info`` at that step (the run must log them).
+    """
+    path = run.run_dir(root) / "0.monitor.csv"
+    import csv
+
+    with path.open() as file:
+        file.readline()  # Monitor's JSON header
+        rows = list(csv.DictReader(file))
+    missing = {"distance", "is_success", "penalty_steps"} - set(rows[0] if rows else ())
+    if missing:
+        raise ValueError(f"{path} has no {sorted(missing)} columns: run with monitor_kwargs info_keywords")
+
+    def column(name: str) -> np.ndarray:  # Monitor writes booleans as True/False
+        return np.array([float({"True": 1.0, "False": 0.0}.get(row[name], row[name])) for row in rows])
+
+    return {
+        "timesteps": np.cumsum(column("l")).astype(int),
+        "returns": column("r"),
+        **{name: column(name) for name in ("distance", "is_success", "penalty_steps")},
+    }
