@@ -6,7 +6,13 @@
 # - net_arch [256, 256] instead of SB3's TD3 default [400, 300]: in the prototype runs it solved
 #   the sparse task on more seeds, so the baseline gets the stronger choice;
 # - Gaussian noise std 0.0667 in normalised action units = the report's 2 degrees of a 30 degree step.
-ReacherPenalty-v0: &td3-reacher
+# - dense ids: target policy smoothing noise 0.05 (clip 0.1) instead of TD3's 0.2 (clip 0.5).
+#   0.2 in normalised units smooths the target over +-6 (up to 15) degrees of joint step, much
+#   wider than the dense reward's peak (100 / sqrt(d^2 + 1) falls to a tenth 10 px off target).
+#   With 0.2 the BC-initialised TD3 lost the task after pre-heating on 2 of 5 seeds (final eval
+#   returns 6-1138); with 0.05 on none (990-1409; the expert: 1303). Vanilla TD3 and DDPGfD were
+#   no worse with it (pilot in docs/benchmarks.md), so every TD3 YAML uses it on the dense ids.
+ReacherPenaltySparse-v0: &td3-reacher
   n_timesteps: 3000
   policy: "MlpPolicy"
   learning_rate: !!float 1e-3
@@ -21,11 +27,15 @@ ReacherPenalty-v0: &td3-reacher
   noise_std: 0.0667
   policy_kwargs: "dict(net_arch=[256, 256])"
 
-ReacherPenaltySparse-v0:
+ReacherPenalty-v0:
   <<: *td3-reacher
+  target_policy_noise: 0.05  # dense reward: see above
+  target_noise_clip: 0.1
 
 ReacherPenaltyRandom-v0:
   <<: *td3-reacher
+  target_policy_noise: 0.05
+  target_noise_clip: 0.1
   n_timesteps: 20000
 
 ReacherPenaltyRandomSparse-v0:

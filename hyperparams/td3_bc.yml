@@ -58,6 +58,8 @@ ReacherPenaltySparse-v0:
           seed: 0
 
 ReacherPenalty-v0:
+  target_policy_noise: 0.05  # dense reward: see hyperparams/td3.yml
+  target_noise_clip: 0.1
   n_timesteps: 3000
   policy: "MlpPolicy"
   learning_rate: !!float 1e-3
@@ -144,6 +146,8 @@ ReacherPenaltyRandomSparse-v0:
           seed: 0
 
 ReacherPenaltyRandom-v0:
+  target_policy_noise: 0.05  # dense reward: see hyperparams/td3.yml
+  target_noise_clip: 0.1
   n_timesteps: 20000
   policy: "MlpPolicy"
   learning_rate: !!float 1e-3

@@ -35,6 +35,8 @@ ReacherPenaltySparse-v0: &td3-ddpgfd
 
 ReacherPenalty-v0:
   <<: *td3-ddpgfd
+  target_policy_noise: 0.05  # dense reward: see hyperparams/td3.yml
+  target_noise_clip: 0.1
   replay_buffer_kwargs:
     demo_ratio: 0.5
     demos:
@@ -60,6 +62,8 @@ ReacherPenaltyRandomSparse-v0:
 
 ReacherPenaltyRandom-v0:
   <<: *td3-ddpgfd
+  target_policy_noise: 0.05  # dense reward: see hyperparams/td3.yml
+  target_noise_clip: 0.1
   n_timesteps: 20000
   replay_buffer_kwargs:
     demo_ratio: 0.5

@@ -29,6 +29,8 @@ ReacherPenaltySparse-v0:
         noise_scale: 5.0
 
 ReacherPenalty-v0:
+  target_policy_noise: 0.05  # dense reward: see hyperparams/td3.yml
+  target_noise_clip: 0.1
   n_timesteps: 10000
   policy: "sb3_demos.policies.ResidualTD3Policy"
   env_wrapper:
@@ -75,6 +77,8 @@ ReacherPenaltyRandomSparse-v0:
         noise_scale: 5.0
 
 ReacherPenaltyRandom-v0:
+  target_policy_noise: 0.05  # dense reward: see hyperparams/td3.yml
+  target_noise_clip: 0.1
   n_timesteps: 20000
   policy: "sb3_demos.policies.ResidualTD3Policy"
   env_wrapper:
