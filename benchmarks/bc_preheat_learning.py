@@ -6,14 +6,20 @@ For TD3 and DDPG on ReacherPenaltySparse-v0 and ReacherPenalty-v0, three setting
 run per seed, deterministic evaluation every 100 steps:
 
 * ``recipe``: hyperparams/{algo}_bc.yml as shipped (BC from 1000 IK demos, 600 pre-heating
-  steps, actor lr 1e-4, BC term in the actor loss);
-* ``no pre-heating``: the same with ``PreheatCallback(n_steps=0)`` (the report's Fig. 14 drop);
-* ``no BC term``: pre-heating (and the actor lr warm-up) but no BC term in the actor loss,
-  which is closest to the report's recipe (run folder label: ``report``).
+  steps, actor lr 1e-4 warmed up from 0 over steps 600-1600, BC term in the actor loss);
+* ``no pre-heating``: the same with ``PreheatCallback(n_steps=0)`` and the actor lr warm-up
+  starting at step 0 (a warm-up from step 600 would hold the actor's rate at 0, i.e. freeze it,
+  for the first 600 steps: pre-heating by another name);
+* ``no BC term``: pre-heating and the warm-up but no BC term in the actor loss, which is closest
+  to the report's recipe (run folder label: ``report``);
+* ``BC only``: neither pre-heating nor the BC term (warm-up from step 0): the report's recipe
+  without pre-heating, its Fig. 14 drop.
 
 The ablation YAMLs are generated from the shipped ones into the results folder. The cloned
-policy's own success is the eval success during pre-heating (the actor is frozen until step
-600); "no collapse" = after step 600 the eval success never falls below half of it.
+policy's own success is the recipe run's eval success before step 600
+(the actor is frozen until then; the same seed clones the same actor in every setting); "no
+collapse" = once the actor is released (step 600 with pre-heating, step 0 without) the eval
+success never falls below half of it.
 """
 
 from __future__ import annotations
@@ -28,8 +34,8 @@ from report import machine, write_section
 from zoo_runs import REPO, Run, evaluations, run_all
 
 ENV_IDS = ("ReacherPenaltySparse-v0", "ReacherPenalty-v0")
-SETTINGS = ("recipe", "no pre-heating", "report")
-DISPLAY = {"recipe": "recipe", "no pre-heating": "no pre-heating", "report": "no BC term"}
+SETTINGS = ("recipe", "no preheat", "report", "bc only")
+DISPLAY = {"recipe": "recipe", "no preheat": "no pre-heating", "report": "no BC term", "bc only": "BC only"}
 
 
 def ablation(algo: str, setting: str, root: Path) -> str:
@@ -40,11 +46,14 @@ def ablation(algo: str, setting: str, root: Path) -> str:
         callbacks = []
         for callback in env_config["callback"]:
             ((name, kwargs),) = callback.items()
-            if setting == "report" and name.endswith("BCRegularizerCallback"):
+            if setting in ("report", "bc only") and name.endswith("BCRegularizerCallback"):
                 continue
             kwargs = copy.deepcopy(kwargs)
-            if setting == "no pre-heating" and name.endswith("PreheatCallback"):
-                kwargs["n_steps"] = 0
+            if setting in ("no preheat", "bc only"):
+                if name.endswith("PreheatCallback"):
+                    kwargs["n_steps"] = 0
+                if name.endswith("ActorLearningRateCallback"):
+                    kwargs["warmup_start"] = 0
             callbacks.append({name: kwargs})
         env_config["callback"] = callbacks
     path = root / f"{algo}_bc_{setting.replace(' ', '_').replace('-', '_')}.yml"
@@ -70,7 +79,7 @@ def main() -> None:
     ]
     timing = run_all(runs, args.root, args.eval_freq)
     rows = [
-        "| env | algo | setting | BC policy success (seeds) | no collapse after step 600 | worst eval success after 600 "
+        "| env | algo | setting | BC policy success (seeds) | no collapse after release | worst eval success after release "
         "| eval success at 3000 (>= 0.9) | final eval return (mean) |",
         "|---|---|---|---|---|---|---|---|",
     ]
@@ -87,7 +96,8 @@ def main() -> None:
                     for r in runs
                     if (r.algo, r.env_id, r.label) == (algo, env_id, setting.replace(" ", "_"))
                 }
-                after = {s: c["success"][c["timesteps"] > 600] for s, c in curves.items()}
+                release = 600 if setting in ("recipe", "report") else 0  # when the actor starts to move
+                after = {s: c["success"][c["timesteps"] > release] for s, c in curves.items()}
                 kept = sum(bool((after[s] >= 0.5 * bc_success[s]).all()) for s in curves)
                 worst = np.mean([after[s].min() for s in curves])
                 final = sum(c["success"][-1] >= 0.9 for c in curves.values())

@@ -10,8 +10,9 @@
 #   0.2 in normalised units smooths the target over +-6 (up to 15) degrees of joint step, much
 #   wider than the dense reward's peak (100 / sqrt(d^2 + 1) falls to a tenth 10 px off target).
 #   With 0.2 the BC-initialised TD3 lost the task after pre-heating on 2 of 5 seeds (final eval
-#   returns 6-1138); with 0.05 on none (990-1409; the expert: 1303). Vanilla TD3 and DDPGfD were
-#   no worse with it (pilot in docs/benchmarks.md), so every TD3 YAML uses it on the dense ids.
+#   returns 5-1098); with 0.05 on none (990-1409; the expert: 1303). Vanilla TD3 solved 3/5 either
+#   way, DDPGfD 5/5 either way (mean final return 1243 against 1452 with 0.2): so every TD3 YAML
+#   uses 0.05 on the dense ids (benchmarks/td3_target_smoothing.py, docs/benchmarks.md).
 ReacherPenaltySparse-v0: &td3-reacher
   n_timesteps: 3000
   policy: "MlpPolicy"

@@ -1,0 +1,102 @@
+"""The statistics and run readers of benchmarks/ (the method comparison's numbers come from them)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.monitor import Monitor
+
+import sb3_demos_envs  # noqa: F401
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+from compare_report import at_step, binned
+from stats import bootstrap_ci, iqm
+from zoo_runs import Run, training_episodes
+
+
+def test_iqm_is_the_mean_of_the_middle_half() -> None:
+    assert iqm(np.array([0.0, 1.0, 2.0, 3.0, 100.0])) == 2.0  # 5 values: floor(5/4) = 1 cut per end
+    assert iqm(np.array([5.0, 0.0, 1.0, 9.0])) == 3.0  # mean of 1 and 5
+    assert iqm(np.array([7.0, 1.0])) == 4.0  # too few to cut
+    np.testing.assert_array_equal(iqm(np.array([[0.0, 1.0], [2.0, 3.0], [4.0, 50.0], [9.0, 5.0]])), [3.0, 4.0])
+    with pytest.raises(ValueError, match="NaN"):
+        iqm(np.array([1.0, np.nan]))
+
+
+def test_bootstrap_interval() -> None:
+    assert bootstrap_ci(np.full(5, 0.7)) == pytest.approx((0.7, 0.7))
+    values = np.array([0.0, 0.0, 1.0, 1.0, 1.0])
+    low, high = bootstrap_ci(values)
+    assert 0.0 <= low <= iqm(values) <= high <= 1.0 and low < high
+    assert bootstrap_ci(values, seed=3) == bootstrap_ci(values, seed=3)
+    low2, high2 = bootstrap_ci(np.stack([values, 2 * values], axis=1), np.mean)
+    assert low2.shape == high2.shape == (2,)
+    assert low2[1] == pytest.approx(2 * low2[0]) and high2[1] == pytest.approx(2 * high2[0])
+
+
+def test_training_episodes_read_a_real_monitor_file(tmp_path: Path) -> None:
+    run = Run("td3", "ReacherPenaltySparse-v0", "td3.yml", 0, 100, "x")
+    run_dir = run.run_dir(tmp_path)
+    run_dir.mkdir(parents=True)
+    env = Monitor(
+        gym.make("ReacherPenaltySparse-v0"), str(run_dir / "0"), info_keywords=("distance", "is_success", "penalty_steps")
+    )
+    env.action_space.seed(0)
+    finals = []
+    env.reset(seed=0)
+    for _ in range(3 * 21):
+        _, _, terminated, truncated, info = env.step(env.action_space.sample())
+        if terminated or truncated:
+            finals.append(info)
+            env.reset()
+    env.close()
+    episodes = training_episodes(run, tmp_path)
+    np.testing.assert_array_equal(episodes["timesteps"], [21, 42, 63])
+    np.testing.assert_allclose(episodes["distance"], [i["distance"] for i in finals], rtol=1e-5)
+    np.testing.assert_array_equal(episodes["is_success"], [float(i["is_success"]) for i in finals])
+    np.testing.assert_array_equal(episodes["penalty_steps"], [i["penalty_steps"] for i in finals])
+
+
+def test_training_episodes_need_the_info_keywords(tmp_path: Path) -> None:
+    run = Run("td3", "ReacherPenaltySparse-v0", "td3.yml", 0, 100, "x")
+    run.run_dir(tmp_path).mkdir(parents=True)
+    env = Monitor(gym.make("ReacherPenaltySparse-v0"), str(run.run_dir(tmp_path) / "0"))
+    env.reset(seed=0)
+    for _ in range(21):
+        env.step(env.action_space.sample())
+    env.close()
+    with pytest.raises(ValueError, match="info_keywords"):
+        training_episodes(run, tmp_path)
+
+
+def test_metrics_at_a_step_use_the_last_eval_and_a_window_of_episodes() -> None:
+    ends = np.arange(21, 1261, 21)  # 60 episodes
+    result = {
+        "eval": {
+            "timesteps": np.array([500, 1000, 1100]),
+            "returns": np.array([1.0, 2.0, 3.0]),
+            "success": np.array([0.0, 1.0, 0.0]),
+        },
+        "train": {
+            "timesteps": ends,
+            "returns": np.zeros(60),
+            "distance": ends.astype(float),
+            "is_success": (ends > 900).astype(float),
+            "penalty_steps": (ends % 2).astype(float),  # odd end steps entered a zone
+        },
+    }  # fmt: skip
+    metrics = at_step(result, 1050)
+    window = ends[(ends > 1050 - 210) & (ends <= 1050)]  # 10 episodes ending in (840, 1050]
+    assert len(window) == 10
+    assert metrics["eval_success"] == 1.0 and metrics["eval_return"] == 2.0
+    assert metrics["distance"] == window.mean()
+    assert metrics["zone"] == 0.5
+    assert metrics["solved"] == float(((window > 900) & (window % 2 == 0)).mean())
+    with pytest.raises(ValueError, match="no eval point"):
+        at_step(result, 400)
+    curve = binned(result["train"], 1260, "distance")
+    assert curve.shape == (12,) and curve[0] == np.mean([21, 42, 63, 84, 105])
