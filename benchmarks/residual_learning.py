@@ -8,11 +8,15 @@ A. ReacherPenaltySparse-v0, hyperparams/td3_residual.yml (IK base, residual scal
 B. ReacherPenaltyRandomSparse-v0, hyperparams/td3_residual_bc.yml with a deliberately weak base:
    TD3 behaviour-cloned from 50 IK demos (`sb3-demos bc`), 20 000 steps. The base alone and each
    final residual model are evaluated on the same 200 episodes (reset seeds 10 000..10 199).
+   Two settings: the YAML as shipped (exploration noise std 0.0667 in residual units, i.e.
+   0.4 degrees of executed joint step at residual scale 0.2) and ``noise 2 deg`` (std 0.333, the
+   report's 2 degrees in executed units), generated into the results folder.
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import os
 import subprocess
 import sys
@@ -20,6 +24,7 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import yaml
 from report import machine, write_section
 from stable_baselines3 import TD3
 from zoo_runs import REPO, Run, evaluations, run_all
@@ -44,6 +49,15 @@ def make_weak_base(root: Path) -> None:
         subprocess.run([sys.executable, "-m", "sb3_demos.cli", *args, "--no-progress-bar"], cwd=root, env=env, check=True)
 
 
+def noise_variant(root: Path, noise_std: float) -> str:
+    config = yaml.safe_load((REPO / "hyperparams" / "td3_residual_bc.yml").read_text())
+    env_config = copy.deepcopy(config[RANDOM_ID])
+    env_config["noise_std"] = noise_std
+    path = root / f"td3_residual_bc_noise{noise_std}.yml"
+    path.write_text(yaml.safe_dump({RANDOM_ID: env_config}, sort_keys=False))
+    return str(path)
+
+
 def success_on_fixed_episodes(predict, env: gym.Env, n: int = 200) -> tuple[float, float]:  # type: ignore[no-untyped-def]
     successes, returns = [], []
     for episode in range(n):
@@ -61,14 +75,22 @@ def success_on_fixed_episodes(predict, env: gym.Env, n: int = 200) -> tuple[floa
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seeds", type=int, default=5, help="seeds of part A")
-    parser.add_argument("--weak-seeds", type=int, default=3, help="seeds of part B (20 000 steps each)")
+    parser.add_argument("--weak-seeds", type=int, default=5, help="seeds of part B (20 000 steps each)")
     parser.add_argument("--root", type=Path, default=REPO / "benchmarks" / "results" / "residual")
     args = parser.parse_args()
     make_weak_base(args.root)
     fixed = [Run("td3", "ReacherPenaltySparse-v0", "td3_residual.yml", s, 10_000, "ik_base") for s in range(args.seeds)]
-    weak = [Run("td3", RANDOM_ID, "td3_residual_bc.yml", s, 20_000, "bc50_base") for s in range(args.weak_seeds)]
+    weak_settings = {
+        "as shipped": ("td3_residual_bc.yml", "bc50_base"),
+        "noise 2 deg": (noise_variant(args.root, 0.333), "bc50_noise2deg"),
+    }
+    weak = [
+        (name, Run("td3", RANDOM_ID, conf, s, 20_000, label))
+        for name, (conf, label) in weak_settings.items()
+        for s in range(args.weak_seeds)
+    ]
     timing_a = run_all(fixed, args.root, eval_freq=250)
-    timing_b = run_all(weak, args.root, eval_freq=2000)
+    timing_b = run_all([run for _, run in weak], args.root, eval_freq=2000)
 
     base_return = 252.0  # the IK expert's deterministic return on the fixed task (benchmarks/expert_quality.py)
     rows_a = [
@@ -96,17 +118,18 @@ def main() -> None:
         "|---|---|---|",
         f"| BC base alone (50 demos) | {base_success:.1%} | {base_ret:.1f} |",
     ]
-    gains = []
-    for run in weak:
+    gains: dict[str, list[float]] = {name: [] for name in weak_settings}
+    for name, run in weak:
         model = TD3.load(run.run_dir(args.root) / f"{RANDOM_ID}.zip")
         wrapped = ResidualActionWrapper(gym.make(RANDOM_ID), base=str(args.root / BASE), residual_scale=0.2)
         success, ret = success_on_fixed_episodes(lambda o, m=model: m.predict(o, deterministic=True)[0], wrapped)
-        gains.append(success - base_success)
-        rows_b.append(f"| residual TD3, seed {run.seed}, 20 000 steps | {success:.1%} | {ret:.1f} |")
-    rows_b.append(
-        f"\nGain over the base: {np.mean(gains) * 100:+.1f} points on average; seeds with >= +20 points: "
-        f"{sum(g >= 0.2 for g in gains)}/{len(gains)}."
-    )
+        gains[name].append(success - base_success)
+        rows_b.append(f"| residual TD3 ({name}), seed {run.seed}, 20 000 steps | {success:.1%} | {ret:.1f} |")
+    for name, values in gains.items():
+        rows_b.append(
+            f"\n{name}: gain over the base {np.mean(values) * 100:+.1f} points on average; seeds with >= +20 points: "
+            f"{sum(g >= 0.2 for g in values)}/{len(values)}."
+        )
     header = (
         f"Command: `python benchmarks/residual_learning.py --seeds {args.seeds} --weak-seeds {args.weak_seeds}` "
         f"(A: {timing_a}; B: {timing_b}; {machine()})."
