@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 from report import machine, write_section
-from zoo_runs import REPO, Run, evaluations, run_all
+from zoo_runs import REPO, Run, evaluations, kept_task, run_all
 
 ENV_IDS = ("ReacherPenaltySparse-v0", "ReacherPenalty-v0")
 SETTINGS = ("recipe", "no preheat", "report", "bc only")
@@ -98,7 +98,7 @@ def main() -> None:
                 }
                 release = 600 if setting in ("recipe", "report") else 0  # when the actor starts to move
                 after = {s: c["success"][c["timesteps"] > release] for s, c in curves.items()}
-                kept = sum(bool((after[s] >= 0.5 * bc_success[s]).all()) for s in curves)
+                kept = sum(kept_task(c, bc_success[s], release) for s, c in curves.items())
                 worst = np.mean([after[s].min() for s in curves])
                 final = sum(c["success"][-1] >= 0.9 for c in curves.values())
                 ret = np.mean([c["returns"][-1] for c in curves.values()])

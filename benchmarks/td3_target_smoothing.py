@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 from report import machine, write_section
-from zoo_runs import REPO, Run, evaluations, run_all
+from zoo_runs import REPO, Run, evaluations, kept_task, run_all
 
 ENV_ID = "ReacherPenalty-v0"
 METHODS = {"vanilla": "td3.yml", "ddpgfd": "td3_ddpgfd.yml", "bc": "td3_bc.yml"}
@@ -59,9 +59,7 @@ def main() -> None:
         kept = "-"
         if method == "bc":
             before = [c["success"][c["timesteps"] <= 600].mean() for c in curves]
-            kept_n = sum(
-                bool((c["success"][c["timesteps"] > 600] >= 0.5 * b).all()) for c, b in zip(curves, before, strict=True)
-            )
+            kept_n = sum(kept_task(c, b, release=600) for c, b in zip(curves, before, strict=True))
             kept = f"{kept_n}/{len(curves)}"
         noise, clip = SMOOTHING[smoothing]
         rows.append(

@@ -118,6 +118,11 @@ def evaluations(run: Run, root: Path) -> dict[str, np.ndarray]:
     }
 
 
+def kept_task(curve: dict[str, np.ndarray], cloned_success: float, release: int) -> bool:
+    """No collapse: after step ``release`` the eval success never falls below half of ``cloned_success``."""
+    return bool((curve["success"][curve["timesteps"] > release] >= 0.5 * cloned_success).all())
+
+
 def training_episodes(run: Run, root: Path) -> dict[str, np.ndarray]:
     """Training episodes of a run from its Monitor file (``monitor_kwargs`` info keywords).
 
