@@ -53,6 +53,14 @@ _set_velocity = _accessor(pymunk.Body, "velocity")
 _set_angular_velocity = _accessor(pymunk.Body, "angular_velocity")
 _get_angle = _accessor(pymunk.Body, "angle", setter=False)
 
+# The servo's inner loop (rates, substeps, angle reads) calls Chipmunk through pymunk's cffi
+# handles, the same C functions pymunk's properties and ``Space.step`` call, without their Python
+# wrappers: 7 of every 8 substeps skip ``Space.step``'s bookkeeping (deferred adds and removes,
+# post-step callbacks), which has nothing to do while the servo runs. The first substep of every
+# command goes through ``Space.step`` itself, so pymunk's own checks still run. Same calls in the
+# same order, so the trajectory is bitwise that of the public API (tested).
+_cp = pymunk._chipmunk.lib  # type: ignore[attr-defined]
+
 
 class PymunkArm:
     """A planar serial arm on a fixed base, with sensor penalty zones.
@@ -118,6 +126,23 @@ class PymunkArm:
             self.space.add(zone)
             self.zone_shapes.append(zone)
         self.set_angles(angles)
+        self._bind_handles()
+
+    def _bind_handles(self) -> None:
+        """The cffi handles of the servo's fast path (they do not pickle; re-bound on unpickling)."""
+        self._space_ptr = self.space._space
+        self._body_ptrs = [body._body for body in self.bodies]
+        self._motor_ptrs = [motor._constraint for motor in self.motors]
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        for name in ("_space_ptr", "_body_ptrs", "_motor_ptrs"):
+            del state[name]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._bind_handles()
 
     def set_angles(self, angles: Sequence[float] | np.ndarray) -> None:
         """Place the arm at rest at the given relative joint angles."""
@@ -149,15 +174,21 @@ class PymunkArm:
         targets = [a + d for a, d in zip(start, increments, strict=True)]
         n = self.n_substeps
         dt = self.dt
-        motors = self.motors
+        set_rate, step, get_angle = _cp.cpSimpleMotorSetRate, _cp.cpSpaceStep, _cp.cpBodyGetAngle
+        motors, bodies, space = self._motor_ptrs, self._body_ptrs, self._space_ptr
+        current = start
         for k in range(n):
             remaining = (n - k) * dt
-            current = self.angles() if k else start
             for motor, target, angle in zip(motors, targets, current, strict=True):
                 # SimpleMotor drives parent.w - child.w to `rate`, hence the sign.
-                _set_rate(motor, (angle - target) / remaining)
-            self.space.step(dt)
-        self.set_angles(self.angles())
+                set_rate(motor, (angle - target) / remaining)
+            if k == 0:
+                self.space.step(dt)
+            else:
+                step(space, dt)
+            absolute = [get_angle(body) for body in bodies]
+            current = [absolute[0]] + [b - a for a, b in pairwise(absolute)]
+        self.set_angles(current)
 
     def zones_touched_by_point(self, point: tuple[float, float]) -> int:
         """Number of zones containing ``point`` (pymunk point queries)."""
