@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -137,12 +138,19 @@ def main() -> None:
             Run(cell.algo, ENV_IDS[cell.reward], conf, seed, args.n_timesteps, cell.label, ("--hyperparams", MONITOR))
             for seed in range(args.seeds)
         ]
-    timings = {}
+    # the wall time of the invocation that ran a study's runs is kept in the results folder, so
+    # rereading finished runs (a resumed or repeated invocation) does not overwrite it
+    timing_file = root / "wall_times.json"
+    timings = json.loads(timing_file.read_text()) if timing_file.exists() else {}
     for study in args.studies:  # the main grid first and timed on its own (its wall time is a target)
         todo = sorted({r for c, rs in runs.items() if c.study == study for r in rs}, key=lambda r: (r.label, r.seed))
         start = time.perf_counter()
-        timings[study] = run_all(todo, root, args.eval_freq, n_jobs=args.n_jobs)
+        note = run_all(todo, root, args.eval_freq, n_jobs=args.n_jobs)
         print(f"{study}: {time.perf_counter() - start:.0f} s")
+        if not note.startswith("0 runs") or study not in timings:
+            timings[study] = note
+    timing_file.write_text(json.dumps(timings, indent=1))
+    timings = {study: timings[study] for study in args.studies}
 
     results = {
         cell: [{"eval": evaluations(run, root), "train": training_episodes(run, root)} for run in cell_runs]

@@ -5,8 +5,9 @@ point <= T, and over the training episodes that ended in ``(T - 210, T]`` (10 ep
 final end-effector distance (the report's metric), the share of episodes that entered a penalty
 zone and the share *solved* in the report's sense (within the target radius at the end, no zone
 entered). Every cell is the interquartile mean over seeds with a 95 % percentile-bootstrap
-interval. Figures: training episodes in bins of 105 steps (5 episodes), mean over seeds with a
-95 % bootstrap band, as the report's figures (mean episode reward and final distance).
+interval; eval success cells add how many seeds solved the eval episode. Figures: training
+episodes in bins of 105 steps (5 episodes), mean over seeds with a 95 % bootstrap band, as the
+report's figures (mean episode reward and final distance).
 """
 
 from __future__ import annotations
@@ -70,6 +71,11 @@ def cell(values: list[float], fmt: str) -> str:
     return f"{iqm(array):{fmt}} [{low:{fmt}}, {high:{fmt}}]"
 
 
+def success_cell(values: list[float]) -> str:
+    """Eval success (0 or 1 per seed: one deterministic episode) with the count of seeds that solved it."""
+    return f"{cell(values, '.2f')} ({sum(v > 0 for v in values)}/{len(values)})"
+
+
 def binned(train: dict[str, np.ndarray], n_timesteps: int, key: str) -> np.ndarray:
     edges = np.arange(0, n_timesteps + BIN, BIN)
     which = np.digitize(train["timesteps"], edges[1:], right=True)
@@ -125,7 +131,7 @@ def table(rows: list[Row], steps: list[int], head: list[str], report: bool) -> s
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
     for names, reported, results in rows:
         metric = {s: [at_step(r, s) for r in results] for s in steps}
-        values = [cell([m["eval_success"] for m in metric[s]], ".2f") for s in steps]
+        values = [success_cell([m["eval_success"] for m in metric[s]]) for s in steps]
         values += [cell([m["distance"] for m in metric[s]], ".0f") for s in steps]
         values += [reported or ""] if report else []
         last = metric[steps[-1]]
