@@ -8,9 +8,9 @@ A. ReacherPenaltySparse-v0, hyperparams/td3_residual.yml (IK base, residual scal
 B. ReacherPenaltyRandomSparse-v0, hyperparams/td3_residual_bc.yml with a deliberately weak base:
    TD3 behaviour-cloned from 50 IK demos (`sb3-demos bc`), 20 000 steps. The base alone and each
    final residual model are evaluated on the same 200 episodes (reset seeds 10 000..10 199).
-   Two settings: the YAML as shipped (exploration noise std 0.0667 in residual units, i.e.
-   0.4 degrees of executed joint step at residual scale 0.2) and ``noise 2 deg`` (std 0.333, the
-   report's 2 degrees in executed units), generated into the results folder.
+   Two settings: the YAML as shipped (exploration noise std 0.333 in residual units, the
+   report's 2 degrees of executed joint step at residual scale 0.2) and ``noise 0.4 deg`` (std
+   0.0667, the other residual YAMLs' value), generated into the results folder.
 """
 
 from __future__ import annotations
@@ -81,8 +81,8 @@ def main() -> None:
     make_weak_base(args.root)
     fixed = [Run("td3", "ReacherPenaltySparse-v0", "td3_residual.yml", s, 10_000, "ik_base") for s in range(args.seeds)]
     weak_settings = {
-        "as shipped": ("td3_residual_bc.yml", "bc50_base"),
-        "noise 2 deg": (noise_variant(args.root, 0.333), "bc50_noise2deg"),
+        "noise 0.4 deg": (noise_variant(args.root, 0.0667), "bc50_base"),
+        "noise 2 deg, as shipped": ("td3_residual_bc.yml", "bc50_noise2deg"),
     }
     weak = [
         (name, Run("td3", RANDOM_ID, conf, s, 20_000, label))

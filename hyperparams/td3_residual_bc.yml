@@ -5,6 +5,10 @@
 #   sb3-demos bc --algo td3 --env ReacherPenaltyRandomSparse-v0 \
 #       --demos demos/ReacherPenaltyRandomSparse-v0_ik_50.npz --output models/bc_td3_ReacherPenaltyRandomSparse-v0_50.zip
 # (paths relative to the working directory). Everything else as hyperparams/td3_residual.yml.
+# Departure on ReacherPenaltyRandomSparse-v0: exploration noise std 0.333 in residual units, i.e.
+# the report's 2 degrees of executed joint step at residual scale 0.2 (0.0667 gives 0.4 degrees).
+# On a weak base (BC from 50 demos, 78.5%) it gained +16.7 points in 20 000 steps against +8.8
+# (3 seeds each, benchmarks/residual_learning.py).
 ReacherPenaltySparse-v0:
   n_timesteps: 10000
   policy: "sb3_demos.policies.ResidualTD3Policy"
@@ -69,7 +73,7 @@ ReacherPenaltyRandomSparse-v0:
   train_freq: 1
   gradient_steps: 1
   noise_type: "normal"
-  noise_std: 0.0667
+  noise_std: 0.333  # 2 degrees of executed joint step at residual scale 0.2 (see the header)
   policy_kwargs: "dict(net_arch=[256, 256])"
   callback:
     - sb3_demos.preheat.PreheatCallback:
