@@ -62,6 +62,11 @@ _get_angle = _accessor(pymunk.Body, "angle", setter=False)
 _cp = pymunk._chipmunk.lib  # type: ignore[attr-defined]
 
 
+def _relative(absolute: list[float]) -> list[float]:
+    """Relative joint angles from the links' absolute orientations."""
+    return [absolute[0]] + [b - a for a, b in pairwise(absolute)]
+
+
 class PymunkArm:
     """A planar serial arm on a fixed base, with sensor penalty zones.
 
@@ -158,8 +163,7 @@ class PymunkArm:
 
     def angles(self) -> list[float]:
         """Relative joint angles, read from the bodies' orientations."""
-        absolute = [_get_angle(body) for body in self.bodies]
-        return [absolute[0]] + [b - a for a, b in pairwise(absolute)]
+        return _relative([_get_angle(body) for body in self.bodies])
 
     def points(self) -> list[tuple[float, float]]:
         """Positions of every moving joint and of the end effector (the base excluded)."""
@@ -186,8 +190,7 @@ class PymunkArm:
                 self.space.step(dt)
             else:
                 step(space, dt)
-            absolute = [get_angle(body) for body in bodies]
-            current = [absolute[0]] + [b - a for a, b in pairwise(absolute)]
+            current = _relative([get_angle(body) for body in bodies])
         self.set_angles(current)
 
     def zones_touched_by_point(self, point: tuple[float, float]) -> int:
