@@ -38,12 +38,7 @@ def shipped_demos(tmp_path_factory: pytest.TempPathFactory) -> Path:
     spec = dict(spec["replay_buffer_kwargs"]["demos"])
     with FileLock(str(root / ".lock")):
         if not (root / spec["path"]).exists():
-            cwd = os.getcwd()
-            os.chdir(root)
-            try:
-                DemoRecipe.from_spec(spec).load_or_collect(progress_bar=False)
-            finally:
-                os.chdir(cwd)
+            DemoRecipe.from_spec({**spec, "path": str(root / spec["path"])}).load_or_collect(progress_bar=False)
     return root
 
 
