@@ -7,6 +7,7 @@ once per recipe and cached). A run whose ``evaluations.npz`` exists is skipped.
 
 from __future__ import annotations
 
+import copy
 import os
 import subprocess
 import sys
@@ -14,6 +15,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -54,6 +56,22 @@ class Run:
         ]  # fmt: skip
 
 
+def shipped_settings(conf: str, env_id: str) -> dict[str, Any]:
+    """A copy of one env id's settings in ``hyperparams/{conf}`` (to edit into a variant)."""
+    import yaml
+
+    return copy.deepcopy(yaml.safe_load((REPO / "hyperparams" / conf).read_text())[env_id])
+
+
+def write_variant(path: Path, env_id: str, settings: dict[str, Any]) -> str:
+    """Write a one-env-id YAML (a generated variant of a shipped one); return its path for ``Run.conf``."""
+    import yaml
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump({env_id: settings}, sort_keys=False))
+    return str(path)
+
+
 def prepare_demos(root: Path, runs: list[Run]) -> None:
     """Collect every recipe's demonstrations once, before the parallel runs start."""
     import yaml
@@ -70,12 +88,9 @@ def prepare_demos(root: Path, runs: list[Run]) -> None:
         for kwargs in recipes:
             if isinstance(kwargs, dict) and isinstance(kwargs.get("demos"), dict) and kwargs["demos"]["path"] not in seen:
                 seen.add(kwargs["demos"]["path"])
-                cwd = os.getcwd()
-                os.chdir(root)
-                try:
-                    DemoRecipe.from_spec(kwargs["demos"]).load_or_collect(progress_bar=False)
-                finally:
-                    os.chdir(cwd)
+                # the runs resolve the recipe's relative path from their working directory, root
+                spec = {**kwargs["demos"], "path": str(root / kwargs["demos"]["path"])}
+                DemoRecipe.from_spec(spec).load_or_collect(progress_bar=False)
 
 
 def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2) -> str:
