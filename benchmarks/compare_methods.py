@@ -25,16 +25,14 @@ episodes (with exploration noise). Runs go two at a time, skip what is already f
 from __future__ import annotations
 
 import argparse
-import copy
 import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
 from compare_report import write_report
-from zoo_runs import REPO, Run, evaluations, run_all, training_episodes
+from zoo_runs import REPO, Run, evaluations, run_all, shipped_settings, training_episodes, write_variant
 
 ENV_IDS = {"dense": "ReacherPenalty-v0", "sparse": "ReacherPenaltySparse-v0"}
 METHODS = {"vanilla": "{algo}.yml", "bc": "{algo}_bc.yml", "residual": "{algo}_residual.yml", "ddpgfd": "{algo}_ddpgfd.yml"}
@@ -68,8 +66,7 @@ def variant_conf(setting: Setting, root: Path) -> str:
     shipped = METHODS[setting.method].format(algo=setting.algo)
     if setting.variant == "shipped":
         return shipped
-    config = yaml.safe_load((REPO / "hyperparams" / shipped).read_text())
-    env_config = copy.deepcopy(config[ENV_IDS[setting.reward]])
+    env_config = shipped_settings(shipped, ENV_IDS[setting.reward])
     if setting.variant == "50demos":
         buffer_kwargs = env_config.get("replay_buffer_kwargs")
         if buffer_kwargs:
@@ -93,10 +90,9 @@ def variant_conf(setting: Setting, root: Path) -> str:
             env_config["replay_buffer_kwargs"]["demo_ratio"] = float(ratio)
     else:
         raise ValueError(f"unknown variant {setting.variant!r}")
-    path = root / "confs" / f"{setting.algo}_{setting.label}_{setting.reward}.yml"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(yaml.safe_dump({ENV_IDS[setting.reward]: env_config}, sort_keys=False))
-    return str(path)
+    return write_variant(
+        root / "confs" / f"{setting.algo}_{setting.label}_{setting.reward}.yml", ENV_IDS[setting.reward], env_config
+    )
 
 
 def settings(studies: list[str], algos: list[str], side_algos: list[str], side_envs: list[str]) -> list[Setting]:

@@ -76,17 +76,23 @@ def success_cell(values: list[float]) -> str:
     return f"{cell(values, '.2f')} ({sum(v > 0 for v in values)}/{len(values)})"
 
 
+def bin_ends(n_timesteps: int) -> np.ndarray:
+    """Right edges of the figures' bins of training episodes: BIN, 2 * BIN, ... up to n_timesteps."""
+    return np.arange(BIN, n_timesteps + BIN, BIN)
+
+
 def binned(train: dict[str, np.ndarray], n_timesteps: int, key: str) -> np.ndarray:
-    edges = np.arange(0, n_timesteps + BIN, BIN)
-    which = np.digitize(train["timesteps"], edges[1:], right=True)
-    return np.array([train[key][which == b].mean() if (which == b).any() else np.nan for b in range(len(edges) - 1)])
+    """Per bin of ``bin_ends``, the mean of ``key`` over the episodes that ended in it (NaN if none)."""
+    ends = bin_ends(n_timesteps)
+    which = np.digitize(train["timesteps"], ends, right=True)
+    return np.array([train[key][which == b].mean() if (which == b).any() else np.nan for b in range(len(ends))])
 
 
 def plot_panel(ax: Any, curves: dict[str, list[np.ndarray]], x: np.ndarray, ylabel: str, title: str) -> None:
     for name, runs in curves.items():
         values = np.array(runs)
-        values = values[:, ~np.isnan(values).any(axis=0)] if np.isnan(values).any() else values
-        xs = x[: values.shape[1]]
+        kept = ~np.isnan(values).any(axis=0)  # points some seed has no value for (an empty bin)
+        values, xs = values[:, kept], x[kept]
         low, high = bootstrap_ci(values, np.mean)
         ax.plot(xs, values.mean(axis=0), label=name)
         ax.fill_between(xs, low, high, alpha=0.2)
@@ -103,7 +109,7 @@ def figure(panels: list[tuple[str, dict[str, list[dict[str, Any]]]]], n_timestep
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(3, len(panels), figsize=(4.2 * len(panels), 7.5), squeeze=False, sharex=True)
-    x = np.arange(BIN, n_timesteps + BIN, BIN)
+    x = bin_ends(n_timesteps)
     for column, (title, lines) in enumerate(panels):
         for row, (key, ylabel) in enumerate((("returns", "training episode return"), ("distance", "final distance (px)"))):
             curves = {name: [binned(r["train"], n_timesteps, key) for r in results] for name, results in lines.items()}

@@ -16,7 +16,6 @@ B. ReacherPenaltyRandomSparse-v0, hyperparams/td3_residual_bc.yml with a deliber
 from __future__ import annotations
 
 import argparse
-import copy
 import os
 import subprocess
 import sys
@@ -24,10 +23,9 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
-import yaml
 from report import machine, write_section
 from stable_baselines3 import TD3
-from zoo_runs import REPO, Run, evaluations, run_all
+from zoo_runs import REPO, Run, evaluations, run_all, shipped_settings, write_variant
 
 import sb3_demos_envs  # noqa: F401
 from sb3_demos.wrappers import ResidualActionWrapper
@@ -50,12 +48,9 @@ def make_weak_base(root: Path) -> None:
 
 
 def noise_variant(root: Path, noise_std: float) -> str:
-    config = yaml.safe_load((REPO / "hyperparams" / "td3_residual_bc.yml").read_text())
-    env_config = copy.deepcopy(config[RANDOM_ID])
-    env_config["noise_std"] = noise_std
-    path = root / f"td3_residual_bc_noise{noise_std}.yml"
-    path.write_text(yaml.safe_dump({RANDOM_ID: env_config}, sort_keys=False))
-    return str(path)
+    config = shipped_settings("td3_residual_bc.yml", RANDOM_ID)
+    config["noise_std"] = noise_std
+    return write_variant(root / f"td3_residual_bc_noise{noise_std}.yml", RANDOM_ID, config)
 
 
 def success_on_fixed_episodes(predict, env: gym.Env, n: int = 200) -> tuple[float, float]:  # type: ignore[no-untyped-def]

@@ -14,13 +14,11 @@ policy's.
 from __future__ import annotations
 
 import argparse
-import copy
 from pathlib import Path
 
 import numpy as np
-import yaml
 from report import machine, write_section
-from zoo_runs import REPO, Run, evaluations, kept_task, run_all
+from zoo_runs import REPO, Run, evaluations, kept_task, run_all, shipped_settings, write_variant
 
 ENV_ID = "ReacherPenalty-v0"
 METHODS = {"vanilla": "td3.yml", "ddpgfd": "td3_ddpgfd.yml", "bc": "td3_bc.yml"}
@@ -28,12 +26,9 @@ SMOOTHING = {"0.2": (0.2, 0.5), "0.05": (0.05, 0.1)}
 
 
 def conf(method: str, smoothing: str, root: Path) -> str:
-    config = copy.deepcopy(yaml.safe_load((REPO / "hyperparams" / METHODS[method]).read_text())[ENV_ID])
+    config = shipped_settings(METHODS[method], ENV_ID)
     config["target_policy_noise"], config["target_noise_clip"] = SMOOTHING[smoothing]
-    path = root / f"{method}_tpn{smoothing}.yml"
-    root.mkdir(parents=True, exist_ok=True)
-    path.write_text(yaml.safe_dump({ENV_ID: config}, sort_keys=False))
-    return str(path)
+    return write_variant(root / f"{method}_tpn{smoothing}.yml", ENV_ID, config)
 
 
 def main() -> None:
