@@ -11,6 +11,10 @@ B. ReacherPenaltyRandomSparse-v0, hyperparams/td3_residual_bc.yml with a deliber
    Two settings: the YAML as shipped (exploration noise std 0.333 in residual units, the
    report's 2 degrees of executed joint step at residual scale 0.2) and ``noise 0.4 deg`` (std
    0.0667, the other residual YAMLs' value), generated into the results folder.
+C. (``--variants``) one seed of each variant of B's shipped setting that might close the gap to
+   the target: more exploration noise, a larger residual scale, the base action in the
+   observation, n-step returns, two gradient steps per env step, larger nets, a lower learning
+   rate, a slower target update, and residual SAC (``sac_residual_bc.yml`` as shipped).
 """
 
 from __future__ import annotations
@@ -20,11 +24,12 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from report import machine, write_section
-from stable_baselines3 import TD3
+from stable_baselines3 import SAC, TD3
 from zoo_runs import REPO, Run, evaluations, run_all, shipped_settings, write_variant
 
 import sb3_demos_envs  # noqa: F401
@@ -53,6 +58,37 @@ def noise_variant(root: Path, noise_std: float) -> str:
     return write_variant(root / f"td3_residual_bc_noise{noise_std}.yml", RANDOM_ID, config)
 
 
+WRAPPER = "sb3_demos.wrappers.ResidualActionWrapper"
+# name -> (algo, YAML settings replaced in B's shipped setting, wrapper kwargs replaced)
+VARIANTS: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
+    "noise 4 deg": ("td3", {"noise_std": 0.667}, {}),
+    "residual scale 0.5 (noise 2 deg)": ("td3", {"noise_std": 0.133}, {"residual_scale": 0.5}),
+    "observe_base_action": ("td3", {}, {"observe_base_action": True}),
+    "n_steps 3": ("td3", {"n_steps": 3}, {}),
+    "n_steps 5": ("td3", {"n_steps": 5}, {}),
+    "gradient_steps 2": ("td3", {"gradient_steps": 2}, {}),
+    "net_arch [400, 300]": ("td3", {"policy_kwargs": "dict(net_arch=[400, 300])"}, {}),
+    "learning_rate 3e-4": ("td3", {"learning_rate": 3e-4}, {}),
+    "tau 0.005": ("td3", {"tau": 0.005}, {}),
+    "SAC (sac_residual_bc.yml)": ("sac", {}, {}),
+}
+
+
+def variant_run(root: Path, name: str) -> tuple[Run, dict[str, Any]]:
+    """The seed-0 run of one variant and the wrapper kwargs to evaluate it with."""
+    algo, changes, wrapper_changes = VARIANTS[name]
+    config = shipped_settings(f"{algo}_residual_bc.yml", RANDOM_ID)
+    config.update(changes)
+    config["env_wrapper"][0][WRAPPER].update(wrapper_changes)
+    wrapper_kwargs = {k: v for k, v in config["env_wrapper"][0][WRAPPER].items() if k != "base"}
+    slug = "".join(c if c.isalnum() else "_" for c in name.lower()).strip("_")
+    if changes or wrapper_changes:
+        conf = write_variant(root / f"variant_{slug}.yml", RANDOM_ID, config)
+    else:
+        conf = f"{algo}_residual_bc.yml"
+    return Run(algo, RANDOM_ID, conf, 0, 20_000, f"variant_{slug}"), wrapper_kwargs
+
+
 def success_on_fixed_episodes(predict, env: gym.Env, n: int = 200) -> tuple[float, float]:  # type: ignore[no-untyped-def]
     successes, returns = [], []
     for episode in range(n):
@@ -71,6 +107,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seeds", type=int, default=5, help="seeds of part A")
     parser.add_argument("--weak-seeds", type=int, default=5, help="seeds of part B (20 000 steps each)")
+    parser.add_argument("--variants", action="store_true", help="also run part C (10 runs of 20 000 steps)")
     parser.add_argument("--root", type=Path, default=REPO / "benchmarks" / "results" / "residual")
     args = parser.parse_args()
     make_weak_base(args.root)
@@ -114,25 +151,43 @@ def main() -> None:
         f"| BC base alone (50 demos) | {base_success:.1%} | {base_ret:.1f} |",
     ]
     gains: dict[str, list[float]] = {name: [] for name in weak_settings}
+    shipped_seed0 = float("nan")
     for name, run in weak:
         model = TD3.load(run.run_dir(args.root) / f"{RANDOM_ID}.zip")
         wrapped = ResidualActionWrapper(gym.make(RANDOM_ID), base=str(args.root / BASE), residual_scale=0.2)
         success, ret = success_on_fixed_episodes(lambda o, m=model: m.predict(o, deterministic=True)[0], wrapped)
         gains[name].append(success - base_success)
+        if name == "noise 2 deg, as shipped" and run.seed == 0:
+            shipped_seed0 = success
         rows_b.append(f"| residual TD3 ({name}), seed {run.seed}, 20 000 steps | {success:.1%} | {ret:.1f} |")
     for name, values in gains.items():
         rows_b.append(
             f"\n{name}: gain over the base {np.mean(values) * 100:+.1f} points on average; seeds with >= +20 points: "
             f"{sum(g >= 0.2 for g in values)}/{len(values)}."
         )
+    part_c = ""
+    if args.variants:
+        variants = {name: variant_run(args.root, name) for name in VARIANTS}
+        timing_c = run_all([run for run, _ in variants.values()], args.root, eval_freq=2000)
+        rows_c = [
+            f"C. Variants of B's shipped setting, seed 0 ({timing_c}); the shipped setting's seed 0: {shipped_seed0:.1%}.\n",
+            "| variant | success on 200 fixed episodes | gain over the base | mean return |",
+            "|---|---|---|---|",
+        ]
+        for name, (run, wrapper_kwargs) in variants.items():
+            model = (SAC if run.algo == "sac" else TD3).load(run.run_dir(args.root) / f"{RANDOM_ID}.zip")
+            wrapped = ResidualActionWrapper(gym.make(RANDOM_ID), base=str(args.root / BASE), **wrapper_kwargs)
+            success, ret = success_on_fixed_episodes(lambda o, m=model: m.predict(o, deterministic=True)[0], wrapped)
+            rows_c.append(f"| {name} | {success:.1%} | {(success - base_success) * 100:+.1f} | {ret:.1f} |")
+        part_c = "\n\n" + "\n".join(rows_c)
     header = (
-        f"Command: `python benchmarks/residual_learning.py --seeds {args.seeds} --weak-seeds {args.weak_seeds}` "
-        f"(A: {timing_a}; B: {timing_b}; {machine()})."
+        f"Command: `python benchmarks/residual_learning.py --seeds {args.seeds} --weak-seeds {args.weak_seeds}"
+        f"{' --variants' if args.variants else ''}` (A: {timing_a}; B: {timing_b}; {machine()})."
     )
     write_section(
         "residual-learning",
         header + "\n\nA. IK base, `ReacherPenaltySparse-v0`:\n\n" + "\n".join(rows_a)
-        + f"\n\nB. Weak BC base, `{RANDOM_ID}`:\n\n" + "\n".join(rows_b),
+        + f"\n\nB. Weak BC base, `{RANDOM_ID}`:\n\n" + "\n".join(rows_b) + part_c,
     )  # fmt: skip
 
 
