@@ -100,3 +100,27 @@ def test_metrics_at_a_step_use_the_last_eval_and_a_window_of_episodes() -> None:
         at_step(result, 400)
     curve = binned(result["train"], 1260, "distance")
     assert curve.shape == (12,) and curve[0] == np.mean([21, 42, 63, 84, 105])
+
+
+def test_residual_variants_change_only_what_they_name(tmp_path: Path) -> None:
+    import yaml
+    from residual_learning import RANDOM_ID, VARIANTS, WRAPPER, variant_run
+    from zoo_runs import shipped_settings
+
+    shipped = shipped_settings("td3_residual_bc.yml", RANDOM_ID)
+    labels = set()
+    for name, (algo, changes, wrapper_changes) in VARIANTS.items():
+        run, wrapper_kwargs = variant_run(tmp_path, name)
+        labels.add(run.label)
+        assert (run.algo, run.env_id, run.seed, run.n_timesteps) == (algo, RANDOM_ID, 0, 20_000)
+        settings = yaml.safe_load(run.conf_path().read_text())[RANDOM_ID]
+        if algo == "sac":  # the shipped SAC file itself, not a copy
+            assert run.conf == "sac_residual_bc.yml" and not changes
+            continue
+        differing = {key for key in shipped if settings.get(key) != shipped[key]} | (settings.keys() - shipped.keys())
+        assert differing <= set(changes) | {"env_wrapper"}
+        assert all(settings[key] == value for key, value in changes.items())
+        wrapper = settings["env_wrapper"][0][WRAPPER]
+        assert wrapper == {**shipped["env_wrapper"][0][WRAPPER], **wrapper_changes}
+        assert wrapper_kwargs == {k: v for k, v in wrapper.items() if k != "base"}
+    assert len(labels) == len(VARIANTS)  # one results folder per variant
