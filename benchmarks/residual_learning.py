@@ -8,13 +8,16 @@ A. ReacherPenaltySparse-v0, hyperparams/td3_residual.yml (IK base, residual scal
 B. ReacherPenaltyRandomSparse-v0, hyperparams/td3_residual_bc.yml with a deliberately weak base:
    TD3 behaviour-cloned from 50 IK demos (`sb3-demos bc`), 20 000 steps. The base alone and each
    final residual model are evaluated on the same 200 episodes (reset seeds 10 000..10 199).
-   Two settings: the YAML as shipped (exploration noise std 0.333 in residual units, the
-   report's 2 degrees of executed joint step at residual scale 0.2) and ``noise 0.4 deg`` (std
-   0.0667, the other residual YAMLs' value), generated into the results folder.
-C. (``--variants``) one seed of each variant of B's shipped setting that might close the gap to
-   the target: more exploration noise, a larger residual scale, the base action in the
-   observation, n-step returns, two gradient steps per env step, larger nets, a lower learning
-   rate, a slower target update, and residual SAC (``sac_residual_bc.yml`` as shipped).
+   Three settings: the YAML as shipped (exploration noise std 0.333 in residual units, the
+   report's 2 degrees of executed joint step at residual scale 0.2; gamma 0.9), and two
+   generated into the results folder with the report's gamma 0.99: ``noise 2 deg`` and
+   ``noise 0.4 deg`` (std 0.0667, the other residual YAMLs' value).
+C. (``--variants``) one seed of each variant of B's ``noise 2 deg`` setting (gamma 0.99, the
+   setting shipped before gamma 0.9 was found here): more exploration noise, a larger residual
+   scale, the base action in the observation, n-step returns, two gradient steps per env step,
+   larger nets, a lower and a higher learning rate, a slower target update, shorter horizons
+   (gamma 0.95, 0.9 = the shipped setting, 0.8), and residual SAC (``sac_residual_bc.yml`` as
+   shipped).
 """
 
 from __future__ import annotations
@@ -52,8 +55,15 @@ def make_weak_base(root: Path) -> None:
         subprocess.run([sys.executable, "-m", "sb3_demos.cli", *args, "--no-progress-bar"], cwd=root, env=env, check=True)
 
 
-def noise_variant(root: Path, noise_std: float) -> str:
+def reference_settings() -> dict[str, Any]:
+    """B's shipped setting with the report's gamma 0.99: what C's variants and ``noise_variant`` change."""
     config = shipped_settings("td3_residual_bc.yml", RANDOM_ID)
+    config["gamma"] = 0.99
+    return config
+
+
+def noise_variant(root: Path, noise_std: float) -> str:
+    config = reference_settings()
     config["noise_std"] = noise_std
     return write_variant(root / f"td3_residual_bc_noise{noise_std}.yml", RANDOM_ID, config)
 
@@ -70,6 +80,10 @@ VARIANTS: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
     "net_arch [400, 300]": ("td3", {"policy_kwargs": "dict(net_arch=[400, 300])"}, {}),
     "learning_rate 3e-4": ("td3", {"learning_rate": 3e-4}, {}),
     "tau 0.005": ("td3", {"tau": 0.005}, {}),
+    "learning_rate 2e-3": ("td3", {"learning_rate": 2e-3}, {}),
+    "gamma 0.95": ("td3", {"gamma": 0.95}, {}),
+    "gamma 0.9": ("td3", {"gamma": 0.9}, {}),
+    "gamma 0.8": ("td3", {"gamma": 0.8}, {}),
     "SAC (sac_residual_bc.yml)": ("sac", {}, {}),
 }
 
@@ -77,7 +91,7 @@ VARIANTS: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
 def variant_run(root: Path, name: str) -> tuple[Run, dict[str, Any]]:
     """The seed-0 run of one variant and the wrapper kwargs to evaluate it with."""
     algo, changes, wrapper_changes = VARIANTS[name]
-    config = shipped_settings(f"{algo}_residual_bc.yml", RANDOM_ID)
+    config = reference_settings() if algo == "td3" else shipped_settings(f"{algo}_residual_bc.yml", RANDOM_ID)
     config.update(changes)
     config["env_wrapper"][0][WRAPPER].update(wrapper_changes)
     wrapper_kwargs = {k: v for k, v in config["env_wrapper"][0][WRAPPER].items() if k != "base"}
@@ -107,14 +121,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seeds", type=int, default=5, help="seeds of part A")
     parser.add_argument("--weak-seeds", type=int, default=5, help="seeds of part B (20 000 steps each)")
-    parser.add_argument("--variants", action="store_true", help="also run part C (10 runs of 20 000 steps)")
+    parser.add_argument("--variants", action="store_true", help="also run part C (14 runs of 20 000 steps)")
     parser.add_argument("--root", type=Path, default=REPO / "benchmarks" / "results" / "residual")
     args = parser.parse_args()
     make_weak_base(args.root)
     fixed = [Run("td3", "ReacherPenaltySparse-v0", "td3_residual.yml", s, 10_000, "ik_base") for s in range(args.seeds)]
     weak_settings = {
-        "noise 0.4 deg": (noise_variant(args.root, 0.0667), "bc50_base"),
-        "noise 2 deg, as shipped": ("td3_residual_bc.yml", "bc50_noise2deg"),
+        "noise 0.4 deg, gamma 0.99": (noise_variant(args.root, 0.0667), "bc50_base"),
+        "noise 2 deg, gamma 0.99": (noise_variant(args.root, 0.333), "bc50_noise2deg"),
+        "noise 2 deg, gamma 0.9, as shipped": ("td3_residual_bc.yml", "bc50_gamma0.9"),
     }
     weak = [
         (name, Run("td3", RANDOM_ID, conf, s, 20_000, label))
@@ -151,14 +166,14 @@ def main() -> None:
         f"| BC base alone (50 demos) | {base_success:.1%} | {base_ret:.1f} |",
     ]
     gains: dict[str, list[float]] = {name: [] for name in weak_settings}
-    shipped_seed0 = float("nan")
+    reference_seed0 = float("nan")
     for name, run in weak:
         model = TD3.load(run.run_dir(args.root) / f"{RANDOM_ID}.zip")
         wrapped = ResidualActionWrapper(gym.make(RANDOM_ID), base=str(args.root / BASE), residual_scale=0.2)
         success, ret = success_on_fixed_episodes(lambda o, m=model: m.predict(o, deterministic=True)[0], wrapped)
         gains[name].append(success - base_success)
-        if name == "noise 2 deg, as shipped" and run.seed == 0:
-            shipped_seed0 = success
+        if name == "noise 2 deg, gamma 0.99" and run.seed == 0:
+            reference_seed0 = success
         rows_b.append(f"| residual TD3 ({name}), seed {run.seed}, 20 000 steps | {success:.1%} | {ret:.1f} |")
     for name, values in gains.items():
         rows_b.append(
@@ -170,7 +185,8 @@ def main() -> None:
         variants = {name: variant_run(args.root, name) for name in VARIANTS}
         timing_c = run_all([run for run, _ in variants.values()], args.root, eval_freq=2000)
         rows_c = [
-            f"C. Variants of B's shipped setting, seed 0 ({timing_c}); the shipped setting's seed 0: {shipped_seed0:.1%}.\n",
+            f"C. Variants of B's `noise 2 deg, gamma 0.99` setting, seed 0 ({timing_c}); that setting's seed 0: "
+            f"{reference_seed0:.1%}.\n",
             "| variant | success on 200 fixed episodes | gain over the base | mean return |",
             "|---|---|---|---|",
         ]

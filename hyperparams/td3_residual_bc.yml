@@ -5,10 +5,14 @@
 #   sb3-demos bc --algo td3 --env ReacherPenaltyRandomSparse-v0 \
 #       --demos demos/ReacherPenaltyRandomSparse-v0_ik_50.npz --output models/bc_td3_ReacherPenaltyRandomSparse-v0_50.zip
 # (paths relative to the working directory). Everything else as hyperparams/td3_residual.yml.
-# Departure on ReacherPenaltyRandomSparse-v0: exploration noise std 0.333 in residual units, i.e.
-# the report's 2 degrees of executed joint step at residual scale 0.2 (0.0667 gives 0.4 degrees).
-# On a weak base (BC from 50 demos, 78.5%) it gained +16.7 points in 20 000 steps against +8.8
-# (3 seeds each, benchmarks/residual_learning.py).
+# Departures on ReacherPenaltyRandomSparse-v0 (benchmarks/residual_learning.py, docs/benchmarks.md):
+# - exploration noise std 0.333 in residual units, i.e. the report's 2 degrees of executed joint
+#   step at residual scale 0.2 (0.0667 gives 0.4 degrees): on a weak base (BC from 50 demos,
+#   78.5%) +16.7 points in 20 000 steps against +8.8 (3 seeds each, gamma 0.99);
+# - gamma 0.9 instead of the report's 0.99: SB3 bootstraps through the 21-step time limit, so
+#   with 0.99 the critic values staying on target over ~100 steps (up to 20 / (1 - 0.99) = 2000);
+#   0.9 keeps it to the next ~10 steps, about an episode. Of 14 one-seed variants of the 0.99
+#   setting (95.0%), gamma 0.9 was the best (98.0%; 0.95 and 0.8: 97.0%).
 ReacherPenaltySparse-v0:
   n_timesteps: 10000
   policy: "sb3_demos.policies.ResidualTD3Policy"
@@ -67,7 +71,7 @@ ReacherPenaltyRandomSparse-v0:
   learning_rate: !!float 1e-3
   buffer_size: 100000
   batch_size: 640
-  gamma: 0.99
+  gamma: 0.9  # see the header
   tau: 0.01
   learning_starts: 0
   train_freq: 1

@@ -104,10 +104,14 @@ def test_metrics_at_a_step_use_the_last_eval_and_a_window_of_episodes() -> None:
 
 def test_residual_variants_change_only_what_they_name(tmp_path: Path) -> None:
     import yaml
-    from residual_learning import RANDOM_ID, VARIANTS, WRAPPER, variant_run
+    from residual_learning import RANDOM_ID, VARIANTS, WRAPPER, reference_settings, variant_run
     from zoo_runs import shipped_settings
 
-    shipped = shipped_settings("td3_residual_bc.yml", RANDOM_ID)
+    shipped = reference_settings()
+    assert shipped["gamma"] == 0.99  # the report's horizon; otherwise the YAML as shipped
+    assert {k: v for k, v in shipped.items() if k != "gamma"} == {
+        k: v for k, v in shipped_settings("td3_residual_bc.yml", RANDOM_ID).items() if k != "gamma"
+    }
     labels = set()
     for name, (algo, changes, wrapper_changes) in VARIANTS.items():
         run, wrapper_kwargs = variant_run(tmp_path, name)
