@@ -16,8 +16,8 @@ C. (``--variants``) one seed of each variant of B's ``noise 2 deg`` setting (gam
    setting shipped before gamma 0.9 was found here): more exploration noise, a larger residual
    scale, the base action in the observation, n-step returns, two gradient steps per env step,
    larger nets, a lower and a higher learning rate, a slower target update, shorter horizons
-   (gamma 0.95, 0.9 = the shipped setting, 0.8), and residual SAC (``sac_residual_bc.yml`` as
-   shipped).
+   (gamma 0.95, 0.9 = the shipped setting, 0.8), gamma 0.9 with a slower target update or a
+   narrower target policy smoothing, and residual SAC (``sac_residual_bc.yml`` as shipped).
 """
 
 from __future__ import annotations
@@ -84,6 +84,8 @@ VARIANTS: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
     "gamma 0.95": ("td3", {"gamma": 0.95}, {}),
     "gamma 0.9": ("td3", {"gamma": 0.9}, {}),
     "gamma 0.8": ("td3", {"gamma": 0.8}, {}),
+    "gamma 0.9, tau 0.005": ("td3", {"gamma": 0.9, "tau": 0.005}, {}),
+    "gamma 0.9, target_policy_noise 0.1": ("td3", {"gamma": 0.9, "target_policy_noise": 0.1, "target_noise_clip": 0.25}, {}),
     "SAC (sac_residual_bc.yml)": ("sac", {}, {}),
 }
 
@@ -121,7 +123,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seeds", type=int, default=5, help="seeds of part A")
     parser.add_argument("--weak-seeds", type=int, default=5, help="seeds of part B (20 000 steps each)")
-    parser.add_argument("--variants", action="store_true", help="also run part C (14 runs of 20 000 steps)")
+    parser.add_argument("--variants", action="store_true", help="also run part C (16 runs of 20 000 steps)")
     parser.add_argument("--root", type=Path, default=REPO / "benchmarks" / "results" / "residual")
     args = parser.parse_args()
     make_weak_base(args.root)

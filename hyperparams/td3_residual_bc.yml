@@ -11,8 +11,9 @@
 #   78.5%) +16.7 points in 20 000 steps against +8.8 (3 seeds each, gamma 0.99);
 # - gamma 0.9 instead of the report's 0.99: SB3 bootstraps through the 21-step time limit, so
 #   with 0.99 the critic values staying on target over ~100 steps (up to 20 / (1 - 0.99) = 2000);
-#   0.9 keeps it to the next ~10 steps, about an episode. Of 14 one-seed variants of the 0.99
-#   setting (95.0%), gamma 0.9 was the best (98.0%; 0.95 and 0.8: 97.0%).
+#   0.9 keeps it to the next ~10 steps, about an episode. Of 16 one-seed variants of the 0.99
+#   setting (95.0%), gamma 0.9 was the best (98.0%; 0.95 and 0.8: 97.0%); on 3 seeds it gives
+#   98.0 / 95.5 / 97.0% (+18.3 points) against 95.0 / 95.0 / 95.5% (+16.7) with 0.99.
 ReacherPenaltySparse-v0:
   n_timesteps: 10000
   policy: "sb3_demos.policies.ResidualTD3Policy"
