@@ -1,6 +1,6 @@
 """Residual TD3 on the IK expert and on a weak BC base (issue: residual policy).
 
-    python benchmarks/residual_learning.py --seeds 5 --weak-seeds 3
+    python benchmarks/residual_learning.py --seeds 5 --weak-seeds 5 --variants
 
 A. ReacherPenaltySparse-v0, hyperparams/td3_residual.yml (IK base, residual scale 0.2, zero
    initial residual, 600 pre-heating steps with noise x5), 10 000 steps, deterministic eval every

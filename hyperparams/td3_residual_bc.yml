@@ -8,12 +8,12 @@
 # Departures on ReacherPenaltyRandomSparse-v0 (benchmarks/residual_learning.py, docs/benchmarks.md):
 # - exploration noise std 0.333 in residual units, i.e. the report's 2 degrees of executed joint
 #   step at residual scale 0.2 (0.0667 gives 0.4 degrees): on a weak base (BC from 50 demos,
-#   78.5%) +16.7 points in 20 000 steps against +8.8 (3 seeds each, gamma 0.99);
+#   78.5%) +15.2 points in 20 000 steps against +11.2 (5 seeds each, gamma 0.99);
 # - gamma 0.9 instead of the report's 0.99: SB3 bootstraps through the 21-step time limit, so
 #   with 0.99 the critic values staying on target over ~100 steps (up to 20 / (1 - 0.99) = 2000);
 #   0.9 keeps it to the next ~10 steps, about an episode. Of 16 one-seed variants of the 0.99
-#   setting (95.0%), gamma 0.9 was the best (98.0%; 0.95 and 0.8: 97.0%); on 3 seeds it gives
-#   98.0 / 95.5 / 97.0% (+18.3 points) against 95.0 / 95.0 / 95.5% (+16.7) with 0.99.
+#   setting (95.0%), gamma 0.9 was the best (98.0%; 0.95 and 0.8: 97.0%); on 5 seeds it gives
+#   94.0-98.0% (+17.4 points) against 90.5-95.5% (+15.2) with 0.99, better on every seed.
 ReacherPenaltySparse-v0:
   n_timesteps: 10000
   policy: "sb3_demos.policies.ResidualTD3Policy"
