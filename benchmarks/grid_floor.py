@@ -4,8 +4,8 @@
 
 The 3000-step grid (benchmarks/compare_methods.py) is 80 rl_zoo3 runs, 40 TD3 and 40 DDPG, with
 the report's batch of 640, nets [256, 256] and one gradient step per env step: 2900 gradient
-steps per run (3000 for the BC runs, which start learning at step 0). This times SB3's own
-``train()`` for those settings on a filled buffer, one torch thread, both algorithms in
+steps per run (3000 for the BC and residual runs, which start learning at step 0). This times
+SB3's own ``train()`` for those settings on a filled buffer, one torch thread, both algorithms in
 alternating rounds (median of the rounds, so load on the machine affects them alike), and turns
 it into the wall time the grid cannot go below on two cores. For comparison it also times Adam's
 fused CPU kernel (same update rule, one kernel per parameter group) and a batch of 256, and one
@@ -34,10 +34,11 @@ from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 import sb3_demos_envs  # noqa: F401
 
 ENV_ID = "ReacherPenaltySparse-v0"
-# gradient steps of the 80-run grid per algorithm: vanilla, DDPGfD and residual runs start
-# learning at step 100, the BC runs at 0; 2 rewards x 5 seeds each
+# gradient steps per run of each method: vanilla and DDPGfD runs start learning at step 100,
+# the BC and residual runs at 0; each method has 2 rewards x 5 seeds per algorithm
 GRID_STEPS = {"vanilla": 2900, "ddpgfd": 2900, "residual": 3000, "bc": 3000}
 N_RUNS_PER_METHOD = 10
+N_RUNS = 2 * N_RUNS_PER_METHOD * len(GRID_STEPS)  # TD3 and DDPG: the 80 runs
 
 
 def filled_model(algo: type[OffPolicyAlgorithm], batch_size: int, optimizer_kwargs: dict) -> OffPolicyAlgorithm:
@@ -56,16 +57,13 @@ def main() -> None:
     parser.add_argument("--no-zoo-run", action="store_true", help="skip the whole rl_zoo3 run")
     args = parser.parse_args()
     th.set_num_threads(1)
-    settings = {
-        ("TD3", 640, "Adam"): (TD3, 640, {}),
-        ("DDPG", 640, "Adam"): (DDPG, 640, {}),
-        ("TD3", 640, "fused Adam"): (TD3, 640, {"fused": True}),
-        ("DDPG", 640, "fused Adam"): (DDPG, 640, {"fused": True}),
-        ("TD3", 256, "Adam"): (TD3, 256, {}),
-        ("DDPG", 256, "Adam"): (DDPG, 256, {}),
-    }
-    models = {key: filled_model(algo, batch, kwargs) for key, (algo, batch, kwargs) in settings.items()}
-    times: dict[tuple, list[float]] = {key: [] for key in settings}
+    settings = [
+        (algo, batch, optimizer, kwargs)
+        for batch, optimizer, kwargs in ((640, "Adam", {}), (640, "fused Adam", {"fused": True}), (256, "Adam", {}))
+        for algo in (TD3, DDPG)
+    ]
+    models = {(algo.__name__, batch, name): filled_model(algo, batch, kwargs) for algo, batch, name, kwargs in settings}
+    times: dict[tuple, list[float]] = {key: [] for key in models}
     for _ in range(args.rounds):
         for key, model in models.items():
             start = time.perf_counter()
@@ -79,7 +77,8 @@ def main() -> None:
     gflops = 2 * 640 * 256 * 256 * 1000 / (time.perf_counter() - start) / 1e9
     grid_steps = N_RUNS_PER_METHOD * sum(GRID_STEPS.values())  # per algorithm
     rows = [
-        "| algorithm | batch | optimizer | ms per gradient step | gradient steps of the 80-run grid, minutes on 2 cores |",
+        "| algorithm | batch | optimizer | ms per gradient step "
+        f"| gradient steps of the {N_RUNS}-run grid, minutes on 2 cores |",
         "|---|---|---|---|---|",
     ]
     floors: dict[tuple[int, str], float] = {}
@@ -97,11 +96,11 @@ def main() -> None:
             start = time.perf_counter()
             subprocess.run(run.command(Path(root), eval_freq=100), check=True, env={**os.environ, "OMP_NUM_THREADS": "1"})
             wall = time.perf_counter() - start
-        rest = wall - 2900 * per_step[("TD3", 640, "Adam")]
+        rest = wall - GRID_STEPS["vanilla"] * per_step[("TD3", 640, "Adam")]
         rows.append(
             f"- one vanilla TD3 run (`hyperparams/td3.yml`, {ENV_ID}, 3000 steps, eval every 100): {wall:.0f} s wall, "
-            f"of which {rest:.0f} s are not gradient steps; at that cost per run the 80 runs add "
-            f"{80 * rest / 2 / 60:.1f} min on 2 cores."
+            f"of which {rest:.0f} s are not gradient steps; at that cost per run the {N_RUNS} runs add "
+            f"{N_RUNS * rest / 2 / 60:.1f} min on 2 cores."
         )
     write_section(
         "grid-floor",

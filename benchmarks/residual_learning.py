@@ -119,6 +119,13 @@ def success_on_fixed_episodes(predict, env: gym.Env, n: int = 200) -> tuple[floa
     return float(np.mean(successes)), float(np.mean(returns))
 
 
+def residual_success(run: Run, root: Path, wrapper_kwargs: dict[str, Any]) -> tuple[float, float]:
+    """Success rate and mean return of a run's final residual model on the 200 fixed episodes."""
+    model = (SAC if run.algo == "sac" else TD3).load(run.run_dir(root) / f"{RANDOM_ID}.zip")
+    wrapped = ResidualActionWrapper(gym.make(RANDOM_ID), base=str(root / BASE), **wrapper_kwargs)
+    return success_on_fixed_episodes(lambda o: model.predict(o, deterministic=True)[0], wrapped)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seeds", type=int, default=5, help="seeds of part A")
@@ -170,9 +177,7 @@ def main() -> None:
     gains: dict[str, list[float]] = {name: [] for name in weak_settings}
     reference_seed0 = float("nan")
     for name, run in weak:
-        model = TD3.load(run.run_dir(args.root) / f"{RANDOM_ID}.zip")
-        wrapped = ResidualActionWrapper(gym.make(RANDOM_ID), base=str(args.root / BASE), residual_scale=0.2)
-        success, ret = success_on_fixed_episodes(lambda o, m=model: m.predict(o, deterministic=True)[0], wrapped)
+        success, ret = residual_success(run, args.root, {"residual_scale": 0.2})
         gains[name].append(success - base_success)
         if name == "noise 2 deg, gamma 0.99" and run.seed == 0:
             reference_seed0 = success
@@ -193,9 +198,7 @@ def main() -> None:
             "|---|---|---|---|",
         ]
         for name, (run, wrapper_kwargs) in variants.items():
-            model = (SAC if run.algo == "sac" else TD3).load(run.run_dir(args.root) / f"{RANDOM_ID}.zip")
-            wrapped = ResidualActionWrapper(gym.make(RANDOM_ID), base=str(args.root / BASE), **wrapper_kwargs)
-            success, ret = success_on_fixed_episodes(lambda o, m=model: m.predict(o, deterministic=True)[0], wrapped)
+            success, ret = residual_success(run, args.root, wrapper_kwargs)
             rows_c.append(f"| {name} | {success:.1%} | {(success - base_success) * 100:+.1f} | {ret:.1f} |")
         part_c = "\n\n" + "\n".join(rows_c)
     header = (
