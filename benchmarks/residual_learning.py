@@ -7,17 +7,21 @@ A. ReacherPenaltySparse-v0, hyperparams/td3_residual.yml (IK base, residual scal
    250 steps. Fixed start and target: each eval is one episode, success 0 or 1.
 B. ReacherPenaltyRandomSparse-v0, hyperparams/td3_residual_bc.yml with a deliberately weak base:
    TD3 behaviour-cloned from 50 IK demos (`sb3-demos bc`), 20 000 steps. The base alone and each
-   final residual model are evaluated on the same 200 episodes (reset seeds 10 000..10 199).
-   Three settings: the YAML as shipped (exploration noise std 0.333 in residual units, the
-   report's 2 degrees of executed joint step at residual scale 0.2; gamma 0.9), and two
-   generated into the results folder with the report's gamma 0.99: ``noise 2 deg`` and
-   ``noise 0.4 deg`` (std 0.0667, the other residual YAMLs' value).
-C. (``--variants``) one seed of each variant of B's ``noise 2 deg`` setting (gamma 0.99, the
-   setting shipped before gamma 0.9 was found here): more exploration noise, a larger residual
-   scale, the base action in the observation, n-step returns, two gradient steps per env step,
-   larger nets, a lower and a higher learning rate, a slower target update, shorter horizons
-   (gamma 0.95, 0.9 = the shipped setting, 0.8), gamma 0.9 with a slower target update or a
-   narrower target policy smoothing, and residual SAC (``sac_residual_bc.yml`` as shipped).
+   final residual model are evaluated on the same 200 episodes (reset seeds 10 000..10 199); the
+   shipped setting also at its checkpoints (every 2000 steps). Four settings (``B_SETTINGS``): the
+   YAML as shipped (residual scale 0.3, gamma 0.9, exploration noise of the report's 2 degrees of
+   executed joint step) and three generated into the results folder with the earlier scale 0.2:
+   gamma 0.9, and the report's gamma 0.99 with 2 or 0.4 degrees of noise.
+C. (``--variants``) one seed of each variant of B's ``scale 0.2, noise 2 deg, gamma 0.99``
+   setting (shipped two studies ago): more exploration noise, a larger residual scale, the base
+   action in the observation, n-step returns, two gradient steps per env step, larger nets, a
+   lower and a higher learning rate, a slower target update, shorter horizons (gamma 0.95, 0.9,
+   0.8), gamma 0.9 with a slower target update or a narrower target policy smoothing, and
+   residual SAC (``sac_residual_bc.yml`` as shipped).
+D. (``--variants``) variants of ``scale 0.2, noise 2 deg, gamma 0.9`` on its worst seed (3), each
+   evaluated at its checkpoints: a linearly decaying learning rate, two gradient steps, a narrow
+   target policy smoothing, residual scale 0.3 (the shipped setting's seed 3) and 0.4, and 0.3
+   with the narrow smoothing.
 """
 
 from __future__ import annotations
@@ -55,21 +59,51 @@ def make_weak_base(root: Path) -> None:
         subprocess.run([sys.executable, "-m", "sb3_demos.cli", *args, "--no-progress-bar"], cwd=root, env=env, check=True)
 
 
-def reference_settings() -> dict[str, Any]:
-    """B's shipped setting with the report's gamma 0.99: what C's variants and ``noise_variant`` change."""
+WRAPPER = "sb3_demos.wrappers.ResidualActionWrapper"
+CHECKPOINTS: tuple[str, ...] = ("--save-freq", "2000")
+# B: name -> (results label, YAML settings replaced in the shipped setting, wrapper kwargs replaced)
+B_SETTINGS: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
+    "scale 0.2, noise 0.4 deg, gamma 0.99": ("bc50_base", {"gamma": 0.99, "noise_std": 0.0667}, {"residual_scale": 0.2}),
+    "scale 0.2, noise 2 deg, gamma 0.99": ("bc50_noise2deg", {"gamma": 0.99, "noise_std": 0.333}, {"residual_scale": 0.2}),
+    "scale 0.2, noise 2 deg, gamma 0.9": ("bc50_gamma0.9", {"noise_std": 0.333}, {"residual_scale": 0.2}),
+    "scale 0.3, noise 2 deg, gamma 0.9, as shipped": ("bc50_scale0.3", {}, {}),
+}
+SHIPPED = "scale 0.3, noise 2 deg, gamma 0.9, as shipped"  # the only one without changes
+
+
+def b_settings(name: str) -> dict[str, Any]:
+    """The YAML settings of one of B's settings: the shipped ones with that setting's changes."""
+    _, changes, wrapper_changes = B_SETTINGS[name]
     config = shipped_settings("td3_residual_bc.yml", RANDOM_ID)
-    config["gamma"] = 0.99
+    config.update(changes)
+    config["env_wrapper"][0][WRAPPER].update(wrapper_changes)
     return config
 
 
-def noise_variant(root: Path, noise_std: float) -> str:
-    config = reference_settings()
-    config["noise_std"] = noise_std
-    return write_variant(root / f"td3_residual_bc_noise{noise_std}.yml", RANDOM_ID, config)
+def reference_settings() -> dict[str, Any]:
+    """C's reference (what its variants change): B's ``scale 0.2, noise 2 deg, gamma 0.99``."""
+    return b_settings("scale 0.2, noise 2 deg, gamma 0.99")
 
 
-WRAPPER = "sb3_demos.wrappers.ResidualActionWrapper"
-# name -> (algo, YAML settings replaced in B's shipped setting, wrapper kwargs replaced)
+def wrapper_kwargs_of(config: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in config["env_wrapper"][0][WRAPPER].items() if k != "base"}
+
+
+def weak_runs(root: Path, n_seeds: int) -> list[tuple[str, Run, dict[str, Any]]]:
+    """B's runs: (setting name, run, wrapper kwargs to evaluate it with); the shipped one keeps checkpoints."""
+    runs = []
+    for name, (label, changes, wrapper_changes) in B_SETTINGS.items():
+        config = b_settings(name)
+        conf, extra = "td3_residual_bc.yml", CHECKPOINTS
+        if changes or wrapper_changes:
+            conf, extra = write_variant(root / f"td3_residual_{label}.yml", RANDOM_ID, config), ()
+        runs += [
+            (name, Run("td3", RANDOM_ID, conf, s, 20_000, label, extra), wrapper_kwargs_of(config)) for s in range(n_seeds)
+        ]
+    return runs
+
+
+# C: name -> (algo, YAML settings replaced in B's shipped setting, wrapper kwargs replaced)
 VARIANTS: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
     "noise 4 deg": ("td3", {"noise_std": 0.667}, {}),
     "residual scale 0.5 (noise 2 deg)": ("td3", {"noise_std": 0.133}, {"residual_scale": 0.5}),
@@ -90,25 +124,58 @@ VARIANTS: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
 }
 
 
+def slug(name: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in name.lower()).strip("_")
+
+
 def variant_run(root: Path, name: str) -> tuple[Run, dict[str, Any]]:
-    """The seed-0 run of one variant and the wrapper kwargs to evaluate it with."""
+    """The seed-0 run of one variant of C and the wrapper kwargs to evaluate it with."""
     algo, changes, wrapper_changes = VARIANTS[name]
     config = reference_settings() if algo == "td3" else shipped_settings(f"{algo}_residual_bc.yml", RANDOM_ID)
     config.update(changes)
     config["env_wrapper"][0][WRAPPER].update(wrapper_changes)
-    wrapper_kwargs = {k: v for k, v in config["env_wrapper"][0][WRAPPER].items() if k != "base"}
-    slug = "".join(c if c.isalnum() else "_" for c in name.lower()).strip("_")
     if changes or wrapper_changes:
-        conf = write_variant(root / f"variant_{slug}.yml", RANDOM_ID, config)
+        conf = write_variant(root / f"variant_{slug(name)}.yml", RANDOM_ID, config)
     else:
         conf = f"{algo}_residual_bc.yml"
-    return Run(algo, RANDOM_ID, conf, 0, 20_000, f"variant_{slug}"), wrapper_kwargs
+    return Run(algo, RANDOM_ID, conf, 0, 20_000, f"variant_{slug(name)}"), wrapper_kwargs_of(config)
 
 
-def success_on_fixed_episodes(predict, env: gym.Env, n: int = 200) -> tuple[float, float]:  # type: ignore[no-untyped-def]
+D_REFERENCE = "scale 0.2, noise 2 deg, gamma 0.9"
+D_SEED = 3  # that setting's worst seed in B (94.0%)
+# D: name -> (YAML settings replaced in B's D_REFERENCE setting, wrapper kwargs replaced); residual
+# scale 0.3 with 2 degrees of noise is B's shipped setting, whose seed-3 run D reads from B
+D_VARIANTS: dict[str, tuple[dict[str, Any], dict[str, Any]]] = {
+    "reference (scale 0.2, gamma 0.9), with checkpoints": ({}, {}),
+    "learning_rate lin_1e-3 (linear decay to 0)": ({"learning_rate": "lin_1e-3"}, {}),
+    "gradient_steps 2": ({"gradient_steps": 2}, {}),
+    "target_policy_noise 0.05": ({"target_policy_noise": 0.05, "target_noise_clip": 0.1}, {}),
+    "residual scale 0.4 (noise 2 deg)": ({"noise_std": 0.1667}, {"residual_scale": 0.4}),
+    "residual scale 0.3, target_policy_noise 0.05": (
+        {"noise_std": 0.222, "target_policy_noise": 0.05, "target_noise_clip": 0.1},
+        {"residual_scale": 0.3},
+    ),
+}
+
+
+def d_run(root: Path, name: str) -> tuple[Run, dict[str, Any]]:
+    """The seed-3 run of one variant of D (with checkpoints) and the wrapper kwargs to evaluate it with."""
+    changes, wrapper_changes = D_VARIANTS[name]
+    config = b_settings(D_REFERENCE)
+    config.update(changes)
+    config["env_wrapper"][0][WRAPPER].update(wrapper_changes)
+    conf = write_variant(root / f"d_{slug(name)}.yml", RANDOM_ID, config)
+    return Run("td3", RANDOM_ID, conf, D_SEED, 20_000, f"d_{slug(name)}", CHECKPOINTS), wrapper_kwargs_of(config)
+
+
+# first reset seeds of the 200 fixed episodes and of the 1000 held-out ones (a tighter estimate of each success rate)
+TEST_SEED, HELD_OUT_SEED, N_HELD_OUT = 10_000, 20_000, 1000
+
+
+def success_on_fixed_episodes(predict, env: gym.Env, n: int = 200, first_seed: int = TEST_SEED) -> tuple[float, float]:  # type: ignore[no-untyped-def]
     successes, returns = [], []
     for episode in range(n):
-        obs, _ = env.reset(seed=10_000 + episode)
+        obs, _ = env.reset(seed=first_seed + episode)
         total, done = 0.0, False
         while not done:
             obs, reward, terminated, truncated, info = env.step(predict(obs))
@@ -119,34 +186,52 @@ def success_on_fixed_episodes(predict, env: gym.Env, n: int = 200) -> tuple[floa
     return float(np.mean(successes)), float(np.mean(returns))
 
 
-def residual_success(run: Run, root: Path, wrapper_kwargs: dict[str, Any]) -> tuple[float, float]:
-    """Success rate and mean return of a run's final residual model on the 200 fixed episodes."""
-    model = (SAC if run.algo == "sac" else TD3).load(run.run_dir(root) / f"{RANDOM_ID}.zip")
+def residual_success(
+    run: Run, root: Path, wrapper_kwargs: dict[str, Any], model_file: str = "", first_seed: int = TEST_SEED, n: int = 200
+) -> tuple[float, float]:
+    """Success rate and mean return on ``n`` fixed episodes of a run's final model (or of ``model_file`` in its folder)."""
+    model = (SAC if run.algo == "sac" else TD3).load(run.run_dir(root) / (model_file or f"{RANDOM_ID}.zip"))
     wrapped = ResidualActionWrapper(gym.make(RANDOM_ID), base=str(root / BASE), **wrapper_kwargs)
-    return success_on_fixed_episodes(lambda o: model.predict(o, deterministic=True)[0], wrapped)
+    return success_on_fixed_episodes(lambda o: model.predict(o, deterministic=True)[0], wrapped, n, first_seed)
+
+
+def checkpoint_success(run: Run, root: Path, wrapper_kwargs: dict[str, Any]) -> list[float]:
+    """Success on the 200 fixed episodes at each checkpoint (2000, 4000, ... steps), then of the final model.
+
+    The checkpoint at the last step is saved before that step's gradient update, the final model after it.
+    """
+    steps = range(2000, run.n_timesteps + 1, 2000)
+    missing = [s for s in steps if not (run.run_dir(root) / f"rl_model_{s}_steps.zip").exists()]
+    if missing:
+        raise FileNotFoundError(f"{run.run_dir(root)} has no checkpoints at steps {missing}: run it with {CHECKPOINTS}")
+    files = [f"rl_model_{s}_steps.zip" for s in steps] + [""]
+    return [residual_success(run, root, wrapper_kwargs, name)[0] for name in files]
+
+
+def curve_row(label: str, values: list[float]) -> str:
+    return f"| {label} | " + " | ".join(f"{v:.1%}" for v in values) + " |"
+
+
+CURVE_HEADER = (
+    "| run | " + " | ".join(f"{s // 1000}k" for s in range(2000, 20_001, 2000)) + " | final |\n|---|"
+    + "---|" * 11
+)  # fmt: skip
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seeds", type=int, default=5, help="seeds of part A")
     parser.add_argument("--weak-seeds", type=int, default=5, help="seeds of part B (20 000 steps each)")
-    parser.add_argument("--variants", action="store_true", help="also run part C (16 runs of 20 000 steps)")
+    parser.add_argument("--variants", action="store_true", help="also run parts C and D (16 + 5 runs of 20 000 steps)")
     parser.add_argument("--root", type=Path, default=REPO / "benchmarks" / "results" / "residual")
     args = parser.parse_args()
+    if args.variants and args.weak_seeds <= D_SEED:
+        raise ValueError(f"--variants reads seed {D_SEED} of B's shipped setting: it needs --weak-seeds > {D_SEED}")
     make_weak_base(args.root)
     fixed = [Run("td3", "ReacherPenaltySparse-v0", "td3_residual.yml", s, 10_000, "ik_base") for s in range(args.seeds)]
-    weak_settings = {
-        "noise 0.4 deg, gamma 0.99": (noise_variant(args.root, 0.0667), "bc50_base"),
-        "noise 2 deg, gamma 0.99": (noise_variant(args.root, 0.333), "bc50_noise2deg"),
-        "noise 2 deg, gamma 0.9, as shipped": ("td3_residual_bc.yml", "bc50_gamma0.9"),
-    }
-    weak = [
-        (name, Run("td3", RANDOM_ID, conf, s, 20_000, label))
-        for name, (conf, label) in weak_settings.items()
-        for s in range(args.weak_seeds)
-    ]
+    weak = weak_runs(args.root, args.weak_seeds)
     timing_a = run_all(fixed, args.root, eval_freq=250)
-    timing_b = run_all([run for _, run in weak], args.root, eval_freq=2000)
+    timing_b = run_all([run for _, run, _ in weak], args.root, eval_freq=2000)
 
     base_return = 252.0  # the IK expert's deterministic return on the fixed task (benchmarks/expert_quality.py)
     rows_a = [
@@ -169,38 +254,59 @@ def main() -> None:
     env = gym.make(RANDOM_ID)
     base_model = TD3.load(args.root / BASE)
     base_success, base_ret = success_on_fixed_episodes(lambda o: base_model.predict(o, deterministic=True)[0], env)
+    base_held_out, _ = success_on_fixed_episodes(
+        lambda o: base_model.predict(o, deterministic=True)[0], env, N_HELD_OUT, HELD_OUT_SEED
+    )
     rows_b = [
-        "| policy | success on 200 fixed episodes | mean return |",
-        "|---|---|---|",
-        f"| BC base alone (50 demos) | {base_success:.1%} | {base_ret:.1f} |",
+        f"| policy | success on 200 fixed episodes | mean return | success on {N_HELD_OUT} held-out episodes |",
+        "|---|---|---|---|",
+        f"| BC base alone (50 demos) | {base_success:.1%} | {base_ret:.1f} | {base_held_out:.1%} |",
     ]
-    gains: dict[str, list[float]] = {name: [] for name in weak_settings}
-    reference_seed0 = float("nan")
-    for name, run in weak:
-        success, ret = residual_success(run, args.root, {"residual_scale": 0.2})
+    gains: dict[str, list[float]] = {name: [] for name in B_SETTINGS}
+    held_out_gains: dict[str, list[float]] = {name: [] for name in B_SETTINGS}
+    successes: dict[tuple[str, int], float] = {}
+    for name, run, wrapper_kwargs in weak:
+        success, ret = residual_success(run, args.root, wrapper_kwargs)
         gains[name].append(success - base_success)
-        if name == "noise 2 deg, gamma 0.99" and run.seed == 0:
-            reference_seed0 = success
-        rows_b.append(f"| residual TD3 ({name}), seed {run.seed}, 20 000 steps | {success:.1%} | {ret:.1f} |")
+        successes[name, run.seed] = success
+        held_out, _ = residual_success(run, args.root, wrapper_kwargs, first_seed=HELD_OUT_SEED, n=N_HELD_OUT)
+        held_out_gains[name].append(held_out - base_held_out)
+        rows_b.append(f"| residual TD3 ({name}), seed {run.seed}, 20 000 steps | {success:.1%} | {ret:.1f} | {held_out:.1%} |")
+
+    def met(values: list[float]) -> str:  # gains are differences of fractions of episodes: allow for rounding
+        n_met = sum(g >= 0.2 - 1e-9 for g in values)
+        return f"{np.mean(values) * 100:+.1f} points on average, seeds with >= +20 points: {n_met}/{len(values)}"
+
     for name, values in gains.items():
-        rows_b.append(
-            f"\n{name}: gain over the base {np.mean(values) * 100:+.1f} points on average; seeds with >= +20 points: "
-            f"{sum(g >= 0.2 for g in values)}/{len(values)}."
-        )
+        rows_b.append(f"\n{name}: gain over the base {met(values)}; on the held-out episodes {met(held_out_gains[name])}.")
+    shipped_runs = [(run, wrapper_kwargs) for name, run, wrapper_kwargs in weak if name == SHIPPED]
+    rows_b += ["\nThe shipped setting on the same 200 episodes at its checkpoints:\n", CURVE_HEADER]
+    rows_b += [curve_row(f"seed {run.seed}", checkpoint_success(run, args.root, kw)) for run, kw in shipped_runs]
     part_c = ""
     if args.variants:
         variants = {name: variant_run(args.root, name) for name in VARIANTS}
         timing_c = run_all([run for run, _ in variants.values()], args.root, eval_freq=2000)
         rows_c = [
-            f"C. Variants of B's `noise 2 deg, gamma 0.99` setting, seed 0 ({timing_c}); that setting's seed 0: "
-            f"{reference_seed0:.1%}.\n",
+            f"C. Variants of B's `scale 0.2, noise 2 deg, gamma 0.99` setting, seed 0 ({timing_c}); that setting's seed 0: "
+            f"{successes['scale 0.2, noise 2 deg, gamma 0.99', 0]:.1%}.\n",
             "| variant | success on 200 fixed episodes | gain over the base | mean return |",
             "|---|---|---|---|",
         ]
         for name, (run, wrapper_kwargs) in variants.items():
             success, ret = residual_success(run, args.root, wrapper_kwargs)
             rows_c.append(f"| {name} | {success:.1%} | {(success - base_success) * 100:+.1f} | {ret:.1f} |")
-        part_c = "\n\n" + "\n".join(rows_c)
+        d_runs = {name: d_run(args.root, name) for name in D_VARIANTS}
+        timing_d = run_all([run for run, _ in d_runs.values()], args.root, eval_freq=2000)
+        d_runs["residual scale 0.3 (noise 2 deg): B's shipped setting"] = next(
+            (run, kw) for run, kw in shipped_runs if run.seed == D_SEED
+        )
+        rows_d = [
+            f"D. Variants of B's `{D_REFERENCE}` setting, seed {D_SEED} ({timing_d}); success on the 200 fixed "
+            f"episodes at each checkpoint. That setting's seed {D_SEED} in B: {successes[D_REFERENCE, D_SEED]:.1%}.\n",
+            CURVE_HEADER.replace("| run |", "| variant |"),
+        ]
+        rows_d += [curve_row(name, checkpoint_success(run, args.root, kw)) for name, (run, kw) in d_runs.items()]
+        part_c = "\n\n" + "\n".join(rows_c) + "\n\n" + "\n".join(rows_d)
     header = (
         f"Command: `python benchmarks/residual_learning.py --seeds {args.seeds} --weak-seeds {args.weak_seeds}"
         f"{' --variants' if args.variants else ''}` (A: {timing_a}; B: {timing_b}; {machine()})."

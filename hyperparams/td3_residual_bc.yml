@@ -5,15 +5,18 @@
 #   sb3-demos bc --algo td3 --env ReacherPenaltyRandomSparse-v0 \
 #       --demos demos/ReacherPenaltyRandomSparse-v0_ik_50.npz --output models/bc_td3_ReacherPenaltyRandomSparse-v0_50.zip
 # (paths relative to the working directory). Everything else as hyperparams/td3_residual.yml.
-# Departures on ReacherPenaltyRandomSparse-v0 (benchmarks/residual_learning.py, docs/benchmarks.md):
-# - exploration noise std 0.333 in residual units, i.e. the report's 2 degrees of executed joint
-#   step at residual scale 0.2 (0.0667 gives 0.4 degrees): on a weak base (BC from 50 demos,
-#   78.5%) +15.2 points in 20 000 steps against +11.2 (5 seeds each, gamma 0.99);
-# - gamma 0.9 instead of the report's 0.99: SB3 bootstraps through the 21-step time limit, so
-#   with 0.99 the critic values staying on target over ~100 steps (up to 20 / (1 - 0.99) = 2000);
-#   0.9 keeps it to the next ~10 steps, about an episode. Of 16 one-seed variants of the 0.99
-#   setting (95.0%), gamma 0.9 was the best (98.0%; 0.95 and 0.8: 97.0%); on 5 seeds it gives
-#   94.0-98.0% (+17.4 points) against 90.5-95.5% (+15.2) with 0.99, better on every seed.
+# Departures on ReacherPenaltyRandomSparse-v0 (benchmarks/residual_learning.py, docs/benchmarks.md),
+# measured on a weak base (BC from 50 demos: 82.2% success on 1000 held-out episodes), 20 000
+# steps, 5 seeds, success of the final models on those 1000 episodes:
+# - exploration noise of 2 degrees of executed joint step (the report's), i.e. std 2 / 30 / scale
+#   in residual units (0.333 at residual scale 0.2): 91.5-94.6% against 82.6-91.5% with the
+#   other residual YAMLs' 0.0667 = 0.4 degrees (scale 0.2, gamma 0.99);
+# - gamma 0.9 instead of the report's 0.99: 94.8-98.0% (scale 0.2). SB3 bootstraps through the
+#   21-step time limit, so with 0.99 the critic values staying on target over ~100 steps (up to
+#   20 / (1 - 0.99) = 2000); 0.9 keeps it to the next ~10 steps, about an episode;
+# - residual scale 0.3 instead of 0.2 (noise std 0.222, still 2 degrees): 97.8-98.8%. At 0.2 the
+#   residual stalls 30-50 px from targets near the edge of the arm's reach, where it saturates
+#   or exactly cancels the base's action.
 ReacherPenaltySparse-v0:
   n_timesteps: 10000
   policy: "sb3_demos.policies.ResidualTD3Policy"
@@ -68,7 +71,7 @@ ReacherPenaltyRandomSparse-v0:
   env_wrapper:
     - sb3_demos.wrappers.ResidualActionWrapper:
         base: models/bc_td3_ReacherPenaltyRandomSparse-v0_50.zip
-        residual_scale: 0.2
+        residual_scale: 0.3  # see the header
   learning_rate: !!float 1e-3
   buffer_size: 100000
   batch_size: 640
@@ -78,7 +81,7 @@ ReacherPenaltyRandomSparse-v0:
   train_freq: 1
   gradient_steps: 1
   noise_type: "normal"
-  noise_std: 0.333  # 2 degrees of executed joint step at residual scale 0.2 (see the header)
+  noise_std: 0.222  # 2 degrees of executed joint step at residual scale 0.3 (see the header)
   policy_kwargs: "dict(net_arch=[256, 256])"
   callback:
     - sb3_demos.preheat.PreheatCallback:

@@ -102,16 +102,51 @@ def test_metrics_at_a_step_use_the_last_eval_and_a_window_of_episodes() -> None:
     assert curve.shape == (12,) and curve[0] == np.mean([21, 42, 63, 84, 105])
 
 
-def test_residual_variants_change_only_what_they_name(tmp_path: Path) -> None:
+def _differing(settings: dict, reference: dict) -> set:
+    return {key for key in reference if settings.get(key) != reference[key]} | (settings.keys() - reference.keys())
+
+
+def test_residual_settings_change_only_what_they_name(tmp_path: Path) -> None:
     import yaml
-    from residual_learning import RANDOM_ID, VARIANTS, WRAPPER, reference_settings, variant_run
+    from residual_learning import (
+        B_SETTINGS,
+        CHECKPOINTS,
+        D_REFERENCE,
+        D_SEED,
+        D_VARIANTS,
+        RANDOM_ID,
+        SHIPPED,
+        VARIANTS,
+        WRAPPER,
+        b_settings,
+        d_run,
+        reference_settings,
+        variant_run,
+        weak_runs,
+    )
     from zoo_runs import shipped_settings
 
-    shipped = reference_settings()
-    assert shipped["gamma"] == 0.99  # the report's horizon; otherwise the YAML as shipped
-    assert {k: v for k, v in shipped.items() if k != "gamma"} == {
-        k: v for k, v in shipped_settings("td3_residual_bc.yml", RANDOM_ID).items() if k != "gamma"
-    }
+    shipped = shipped_settings("td3_residual_bc.yml", RANDOM_ID)
+    # B: the shipped setting unchanged, the others differ from it in what they name only
+    assert b_settings(SHIPPED) == shipped and B_SETTINGS[SHIPPED][1:] == ({}, {})
+    for name, (_, changes, wrapper_changes) in B_SETTINGS.items():
+        settings = b_settings(name)
+        assert _differing(settings, shipped) <= set(changes) | {"env_wrapper"}
+        assert settings["env_wrapper"][0][WRAPPER] == {**shipped["env_wrapper"][0][WRAPPER], **wrapper_changes}
+    runs = weak_runs(tmp_path, 2)
+    assert len({run.label for _, run, _ in runs}) == len(B_SETTINGS) and len(runs) == 2 * len(B_SETTINGS)
+    for name, run, wrapper_kwargs in runs:
+        assert yaml.safe_load(run.conf_path().read_text())[RANDOM_ID] == b_settings(name)
+        assert wrapper_kwargs == {k: v for k, v in b_settings(name)["env_wrapper"][0][WRAPPER].items() if k != "base"}
+        assert run.extra == (CHECKPOINTS if name == SHIPPED else ())
+    # C's reference: the report's gamma 0.99 at the earlier residual scale 0.2 with 2 degrees of noise
+    reference = reference_settings()
+    assert (reference["gamma"], reference["noise_std"], reference["env_wrapper"][0][WRAPPER]["residual_scale"]) == (
+        0.99,
+        0.333,
+        0.2,
+    )
+    assert _differing(reference, shipped) == {"gamma", "noise_std", "env_wrapper"}
     labels = set()
     for name, (algo, changes, wrapper_changes) in VARIANTS.items():
         run, wrapper_kwargs = variant_run(tmp_path, name)
@@ -121,10 +156,21 @@ def test_residual_variants_change_only_what_they_name(tmp_path: Path) -> None:
         if algo == "sac":  # the shipped SAC file itself, not a copy
             assert run.conf == "sac_residual_bc.yml" and not changes
             continue
-        differing = {key for key in shipped if settings.get(key) != shipped[key]} | (settings.keys() - shipped.keys())
-        assert differing <= set(changes) | {"env_wrapper"}
+        assert _differing(settings, reference) <= set(changes) | {"env_wrapper"}
         assert all(settings[key] == value for key, value in changes.items())
         wrapper = settings["env_wrapper"][0][WRAPPER]
-        assert wrapper == {**shipped["env_wrapper"][0][WRAPPER], **wrapper_changes}
+        assert wrapper == {**reference["env_wrapper"][0][WRAPPER], **wrapper_changes}
         assert wrapper_kwargs == {k: v for k, v in wrapper.items() if k != "base"}
     assert len(labels) == len(VARIANTS)  # one results folder per variant
+    # D: variants of B's scale-0.2 gamma-0.9 setting on one seed, with checkpoints
+    d_reference = b_settings(D_REFERENCE)
+    d_labels = set()
+    for name, (changes, wrapper_changes) in D_VARIANTS.items():
+        run, wrapper_kwargs = d_run(tmp_path, name)
+        d_labels.add(run.label)
+        assert (run.seed, run.n_timesteps, run.extra) == (D_SEED, 20_000, CHECKPOINTS)
+        settings = yaml.safe_load(run.conf_path().read_text())[RANDOM_ID]
+        assert _differing(settings, d_reference) <= set(changes) | {"env_wrapper"}
+        assert all(settings[key] == value for key, value in changes.items())
+        assert settings["env_wrapper"][0][WRAPPER] == {**d_reference["env_wrapper"][0][WRAPPER], **wrapper_changes}
+    assert len(d_labels) == len(D_VARIANTS) and not d_labels & labels
