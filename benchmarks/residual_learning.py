@@ -30,6 +30,7 @@ import argparse
 import os
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -60,7 +61,9 @@ def make_weak_base(root: Path) -> None:
 
 
 WRAPPER = "sb3_demos.wrappers.ResidualActionWrapper"
-CHECKPOINTS: tuple[str, ...] = ("--save-freq", "2000")
+WEAK_STEPS = 20_000  # length of every run of B, C and D
+CHECKPOINT_STEPS = range(2000, WEAK_STEPS + 1, 2000)  # B's shipped setting and D keep these
+CHECKPOINTS: tuple[str, ...] = ("--save-freq", str(CHECKPOINT_STEPS.step))
 # B: name -> (results label, YAML settings replaced in the shipped setting, wrapper kwargs replaced)
 B_SETTINGS: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
     "scale 0.2, noise 0.4 deg, gamma 0.99": ("bc50_base", {"gamma": 0.99, "noise_std": 0.0667}, {"residual_scale": 0.2}),
@@ -68,16 +71,20 @@ B_SETTINGS: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
     "scale 0.2, noise 2 deg, gamma 0.9": ("bc50_gamma0.9", {"noise_std": 0.333}, {"residual_scale": 0.2}),
     "scale 0.3, noise 2 deg, gamma 0.9, as shipped": ("bc50_scale0.3", {}, {}),
 }
-SHIPPED = "scale 0.3, noise 2 deg, gamma 0.9, as shipped"  # the only one without changes
+SHIPPED = next(name for name, (_, changes, wrapper_changes) in B_SETTINGS.items() if not changes and not wrapper_changes)
+
+
+def changed(config: dict[str, Any], changes: dict[str, Any], wrapper_changes: dict[str, Any]) -> dict[str, Any]:
+    """``config`` (changed in place) with some YAML settings and some of its wrapper's kwargs replaced."""
+    config.update(changes)
+    config["env_wrapper"][0][WRAPPER].update(wrapper_changes)
+    return config
 
 
 def b_settings(name: str) -> dict[str, Any]:
     """The YAML settings of one of B's settings: the shipped ones with that setting's changes."""
     _, changes, wrapper_changes = B_SETTINGS[name]
-    config = shipped_settings("td3_residual_bc.yml", RANDOM_ID)
-    config.update(changes)
-    config["env_wrapper"][0][WRAPPER].update(wrapper_changes)
-    return config
+    return changed(shipped_settings("td3_residual_bc.yml", RANDOM_ID), changes, wrapper_changes)
 
 
 def reference_settings() -> dict[str, Any]:
@@ -98,7 +105,7 @@ def weak_runs(root: Path, n_seeds: int) -> list[tuple[str, Run, dict[str, Any]]]
         if changes or wrapper_changes:
             conf, extra = write_variant(root / f"td3_residual_{label}.yml", RANDOM_ID, config), ()
         runs += [
-            (name, Run("td3", RANDOM_ID, conf, s, 20_000, label, extra), wrapper_kwargs_of(config)) for s in range(n_seeds)
+            (name, Run("td3", RANDOM_ID, conf, s, WEAK_STEPS, label, extra), wrapper_kwargs_of(config)) for s in range(n_seeds)
         ]
     return runs
 
@@ -132,13 +139,12 @@ def variant_run(root: Path, name: str) -> tuple[Run, dict[str, Any]]:
     """The seed-0 run of one variant of C and the wrapper kwargs to evaluate it with."""
     algo, changes, wrapper_changes = VARIANTS[name]
     config = reference_settings() if algo == "td3" else shipped_settings(f"{algo}_residual_bc.yml", RANDOM_ID)
-    config.update(changes)
-    config["env_wrapper"][0][WRAPPER].update(wrapper_changes)
+    config = changed(config, changes, wrapper_changes)
     if changes or wrapper_changes:
         conf = write_variant(root / f"variant_{slug(name)}.yml", RANDOM_ID, config)
     else:
         conf = f"{algo}_residual_bc.yml"
-    return Run(algo, RANDOM_ID, conf, 0, 20_000, f"variant_{slug(name)}"), wrapper_kwargs_of(config)
+    return Run(algo, RANDOM_ID, conf, 0, WEAK_STEPS, f"variant_{slug(name)}"), wrapper_kwargs_of(config)
 
 
 D_REFERENCE = "scale 0.2, noise 2 deg, gamma 0.9"
@@ -161,18 +167,18 @@ D_VARIANTS: dict[str, tuple[dict[str, Any], dict[str, Any]]] = {
 def d_run(root: Path, name: str) -> tuple[Run, dict[str, Any]]:
     """The seed-3 run of one variant of D (with checkpoints) and the wrapper kwargs to evaluate it with."""
     changes, wrapper_changes = D_VARIANTS[name]
-    config = b_settings(D_REFERENCE)
-    config.update(changes)
-    config["env_wrapper"][0][WRAPPER].update(wrapper_changes)
+    config = changed(b_settings(D_REFERENCE), changes, wrapper_changes)
     conf = write_variant(root / f"d_{slug(name)}.yml", RANDOM_ID, config)
-    return Run("td3", RANDOM_ID, conf, D_SEED, 20_000, f"d_{slug(name)}", CHECKPOINTS), wrapper_kwargs_of(config)
+    return Run("td3", RANDOM_ID, conf, D_SEED, WEAK_STEPS, f"d_{slug(name)}", CHECKPOINTS), wrapper_kwargs_of(config)
 
 
 # first reset seeds of the 200 fixed episodes and of the 1000 held-out ones (a tighter estimate of each success rate)
 TEST_SEED, HELD_OUT_SEED, N_HELD_OUT = 10_000, 20_000, 1000
 
 
-def success_on_fixed_episodes(predict, env: gym.Env, n: int = 200, first_seed: int = TEST_SEED) -> tuple[float, float]:  # type: ignore[no-untyped-def]
+def success_on_fixed_episodes(
+    predict: Callable[[np.ndarray], np.ndarray], env: gym.Env, n: int = 200, first_seed: int = TEST_SEED
+) -> tuple[float, float]:
     successes, returns = [], []
     for episode in range(n):
         obs, _ = env.reset(seed=first_seed + episode)
@@ -186,26 +192,35 @@ def success_on_fixed_episodes(predict, env: gym.Env, n: int = 200, first_seed: i
     return float(np.mean(successes)), float(np.mean(returns))
 
 
-def residual_success(
-    run: Run, root: Path, wrapper_kwargs: dict[str, Any], model_file: str = "", first_seed: int = TEST_SEED, n: int = 200
-) -> tuple[float, float]:
-    """Success rate and mean return on ``n`` fixed episodes of a run's final model (or of ``model_file`` in its folder)."""
-    model = (SAC if run.algo == "sac" else TD3).load(run.run_dir(root) / (model_file or f"{RANDOM_ID}.zip"))
-    wrapped = ResidualActionWrapper(gym.make(RANDOM_ID), base=str(root / BASE), **wrapper_kwargs)
-    return success_on_fixed_episodes(lambda o: model.predict(o, deterministic=True)[0], wrapped, n, first_seed)
+def greedy(model: Any) -> Callable[[np.ndarray], np.ndarray]:
+    return lambda obs: model.predict(obs, deterministic=True)[0]
+
+
+def load_model(run: Run, root: Path, model_file: str = "") -> Any:
+    """A run's final model, or the file ``model_file`` of its folder (a checkpoint)."""
+    return (SAC if run.algo == "sac" else TD3).load(run.run_dir(root) / (model_file or f"{RANDOM_ID}.zip"))
+
+
+def residual_env(root: Path, wrapper_kwargs: dict[str, Any]) -> gym.Env:
+    return ResidualActionWrapper(gym.make(RANDOM_ID), base=str(root / BASE), **wrapper_kwargs)
+
+
+def residual_success(run: Run, root: Path, wrapper_kwargs: dict[str, Any]) -> tuple[float, float]:
+    """Success rate and mean return of a run's final residual model on the 200 fixed episodes."""
+    return success_on_fixed_episodes(greedy(load_model(run, root)), residual_env(root, wrapper_kwargs))
 
 
 def checkpoint_success(run: Run, root: Path, wrapper_kwargs: dict[str, Any]) -> list[float]:
-    """Success on the 200 fixed episodes at each checkpoint (2000, 4000, ... steps), then of the final model.
+    """Success on the 200 fixed episodes at each of ``CHECKPOINT_STEPS``, then of the final model.
 
     The checkpoint at the last step is saved before that step's gradient update, the final model after it.
     """
-    steps = range(2000, run.n_timesteps + 1, 2000)
-    missing = [s for s in steps if not (run.run_dir(root) / f"rl_model_{s}_steps.zip").exists()]
+    missing = [s for s in CHECKPOINT_STEPS if not (run.run_dir(root) / f"rl_model_{s}_steps.zip").exists()]
     if missing:
         raise FileNotFoundError(f"{run.run_dir(root)} has no checkpoints at steps {missing}: run it with {CHECKPOINTS}")
-    files = [f"rl_model_{s}_steps.zip" for s in steps] + [""]
-    return [residual_success(run, root, wrapper_kwargs, name)[0] for name in files]
+    env = residual_env(root, wrapper_kwargs)
+    files = [f"rl_model_{s}_steps.zip" for s in CHECKPOINT_STEPS] + [""]
+    return [success_on_fixed_episodes(greedy(load_model(run, root, name)), env)[0] for name in files]
 
 
 def curve_row(label: str, values: list[float]) -> str:
@@ -213,8 +228,8 @@ def curve_row(label: str, values: list[float]) -> str:
 
 
 CURVE_HEADER = (
-    "| run | " + " | ".join(f"{s // 1000}k" for s in range(2000, 20_001, 2000)) + " | final |\n|---|"
-    + "---|" * 11
+    "| run | " + " | ".join(f"{s // 1000}k" for s in CHECKPOINT_STEPS) + " | final |\n|---|"
+    + "---|" * (len(CHECKPOINT_STEPS) + 1)
 )  # fmt: skip
 
 
@@ -222,7 +237,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seeds", type=int, default=5, help="seeds of part A")
     parser.add_argument("--weak-seeds", type=int, default=5, help="seeds of part B (20 000 steps each)")
-    parser.add_argument("--variants", action="store_true", help="also run parts C and D (16 + 5 runs of 20 000 steps)")
+    parser.add_argument(
+        "--variants",
+        action="store_true",
+        help=f"also run parts C and D ({len(VARIANTS)} + {len(D_VARIANTS)} runs of {WEAK_STEPS} steps)",
+    )
     parser.add_argument("--root", type=Path, default=REPO / "benchmarks" / "results" / "residual")
     args = parser.parse_args()
     if args.variants and args.weak_seeds <= D_SEED:
@@ -253,10 +272,8 @@ def main() -> None:
 
     env = gym.make(RANDOM_ID)
     base_model = TD3.load(args.root / BASE)
-    base_success, base_ret = success_on_fixed_episodes(lambda o: base_model.predict(o, deterministic=True)[0], env)
-    base_held_out, _ = success_on_fixed_episodes(
-        lambda o: base_model.predict(o, deterministic=True)[0], env, N_HELD_OUT, HELD_OUT_SEED
-    )
+    base_success, base_ret = success_on_fixed_episodes(greedy(base_model), env)
+    base_held_out, _ = success_on_fixed_episodes(greedy(base_model), env, N_HELD_OUT, HELD_OUT_SEED)
     rows_b = [
         f"| policy | success on 200 fixed episodes | mean return | success on {N_HELD_OUT} held-out episodes |",
         "|---|---|---|---|",
@@ -266,10 +283,11 @@ def main() -> None:
     held_out_gains: dict[str, list[float]] = {name: [] for name in B_SETTINGS}
     successes: dict[tuple[str, int], float] = {}
     for name, run, wrapper_kwargs in weak:
-        success, ret = residual_success(run, args.root, wrapper_kwargs)
+        policy, wrapped = greedy(load_model(run, args.root)), residual_env(args.root, wrapper_kwargs)
+        success, ret = success_on_fixed_episodes(policy, wrapped)
         gains[name].append(success - base_success)
         successes[name, run.seed] = success
-        held_out, _ = residual_success(run, args.root, wrapper_kwargs, first_seed=HELD_OUT_SEED, n=N_HELD_OUT)
+        held_out, _ = success_on_fixed_episodes(policy, wrapped, N_HELD_OUT, HELD_OUT_SEED)
         held_out_gains[name].append(held_out - base_held_out)
         rows_b.append(f"| residual TD3 ({name}), seed {run.seed}, 20 000 steps | {success:.1%} | {ret:.1f} | {held_out:.1%} |")
 
