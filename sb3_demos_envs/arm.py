@@ -18,6 +18,17 @@ increment matches the command within 0.5 degrees (tested).
 The penalty zones are static sensor circles in the same space: they never push the arm, and
 overlaps are found with pymunk's queries (a point query for the end effector, a shape query
 for the links).
+
+Thread safety: Chipmunk is not thread-safe and pymunk's cffi calls release the GIL, so while one
+thread is inside ``cpSpaceStep`` another thread's garbage collection can run the finalisers of
+discarded pymunk objects. Building a new space per reset left such garbage behind (the old
+space with its bodies, shapes and joints), and collecting it during a step aborted the process
+("Aborting due to Chipmunk error ... !space->locked"). So the arm keeps one space, its bodies
+and its shapes for its whole life and calls only pymunk's public API; a reset removes the
+joints and motors from the space and adds fresh ones, which also clears Chipmunk's warm-start
+impulses (a reset arm depends on nothing but its angles). The discarded joints belong to no
+space, so their finalisers only free their own memory, safely on any thread (tested with a
+thread collecting garbage in a loop).
 """
 
 from __future__ import annotations
@@ -53,14 +64,6 @@ _set_velocity = _accessor(pymunk.Body, "velocity")
 _set_angular_velocity = _accessor(pymunk.Body, "angular_velocity")
 _get_angle = _accessor(pymunk.Body, "angle", setter=False)
 
-# The servo's inner loop (rates, substeps, angle reads) calls Chipmunk through pymunk's cffi
-# handles, the same C functions pymunk's properties and ``Space.step`` call, without their Python
-# wrappers: 7 of every 8 substeps skip ``Space.step``'s bookkeeping (deferred adds and removes,
-# post-step callbacks), which has nothing to do while the servo runs. The first substep of every
-# command goes through ``Space.step`` itself, so pymunk's own checks still run. Same calls in the
-# same order, so the trajectory is bitwise that of the public API (tested).
-_cp = pymunk._chipmunk.lib  # type: ignore[attr-defined]
-
 
 def _relative(absolute: list[float]) -> list[float]:
     """Relative joint angles from the links' absolute orientations."""
@@ -92,62 +95,52 @@ class PymunkArm:
         self.link_radius = link_radius
         self.solver_iterations = solver_iterations or max(10, 8 * layout.n_joints)
         self._tip = (0.0, layout.link_lengths[-1])
-        self.reset([0.0] * layout.n_joints)
-
-    def reset(self, angles: Sequence[float] | np.ndarray) -> None:
-        """Build a fresh space with the arm at rest at ``angles``.
-
-        A new space also discards the impulses pymunk caches for warm starting, so a reset
-        arm depends on nothing but ``angles`` (same seed, same trajectory).
-        """
-        layout = self.layout
         self.space = pymunk.Space()
         self.space.gravity = (0.0, 0.0)
         self.space.iterations = self.solver_iterations
         self.bodies: list[pymunk.Body] = []
         self.links: list[pymunk.Segment] = []
-        self.motors: list[pymunk.SimpleMotor] = []
-        parent = self.space.static_body
-        anchor = layout.base
         for length in layout.link_lengths:
             mass = length / 100.0
             body = pymunk.Body(mass, pymunk.moment_for_segment(mass, (0, 0), (0, length), self.link_radius))
-            body.position = anchor
             body.center_of_gravity = (0.0, length / 2.0)
             segment = pymunk.Segment(body, (0, 0), (0, length), self.link_radius)
             segment.filter = pymunk.ShapeFilter(group=_ARM_GROUP)
-            pivot = pymunk.PivotJoint(parent, body, anchor)
-            motor = pymunk.SimpleMotor(parent, body, 0.0)
-            self.space.add(body, segment, pivot, motor)
+            self.space.add(body, segment)
             self.bodies.append(body)
             self.links.append(segment)
-            self.motors.append(motor)
-            parent = body
-            anchor = (anchor[0], anchor[1] + length)
         self.zone_shapes: list[pymunk.Circle] = []
         for x, y, radius in layout.zones:
             zone = pymunk.Circle(self.space.static_body, radius, (x, y))
             zone.sensor = True
             self.space.add(zone)
             self.zone_shapes.append(zone)
+        self.pivots: list[pymunk.PivotJoint] = []
+        self.motors: list[pymunk.SimpleMotor] = []
+        self.reset([0.0] * layout.n_joints)
+
+    def reset(self, angles: Sequence[float] | np.ndarray) -> None:
+        """Put the arm at rest at ``angles`` with fresh joints and motors (no warm-start impulses).
+
+        The space, the bodies and the shapes are kept (see the module docstring); the old joints
+        and motors are removed from the space before new ones are added, so the arm's state
+        afterwards depends on nothing but ``angles`` (same seed, same trajectory).
+        """
+        if self.pivots:
+            self.space.remove(*self.pivots, *self.motors)
+        self.set_angles([0.0] * self.layout.n_joints)  # joints are anchored in the vertical pose
+        self.pivots, self.motors = [], []
+        parent = self.space.static_body
+        anchor = self.layout.base
+        for body, length in zip(self.bodies, self.layout.link_lengths, strict=True):
+            pivot = pymunk.PivotJoint(parent, body, anchor)
+            motor = pymunk.SimpleMotor(parent, body, 0.0)
+            self.space.add(pivot, motor)
+            self.pivots.append(pivot)
+            self.motors.append(motor)
+            parent = body
+            anchor = (anchor[0], anchor[1] + length)
         self.set_angles(angles)
-        self._bind_handles()
-
-    def _bind_handles(self) -> None:
-        """The cffi handles of the servo's fast path (they do not pickle; re-bound on unpickling)."""
-        self._space_ptr = self.space._space
-        self._body_ptrs = [body._body for body in self.bodies]
-        self._motor_ptrs = [motor._constraint for motor in self.motors]
-
-    def __getstate__(self) -> dict[str, Any]:
-        state = self.__dict__.copy()
-        for name in ("_space_ptr", "_body_ptrs", "_motor_ptrs"):
-            del state[name]
-        return state
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__dict__.update(state)
-        self._bind_handles()
 
     def set_angles(self, angles: Sequence[float] | np.ndarray) -> None:
         """Place the arm at rest at the given relative joint angles."""
@@ -177,20 +170,14 @@ class PymunkArm:
         start = self.angles()
         targets = [a + d for a, d in zip(start, increments, strict=True)]
         n = self.n_substeps
-        dt = self.dt
-        set_rate, step, get_angle = _cp.cpSimpleMotorSetRate, _cp.cpSpaceStep, _cp.cpBodyGetAngle
-        motors, bodies, space = self._motor_ptrs, self._body_ptrs, self._space_ptr
         current = start
         for k in range(n):
-            remaining = (n - k) * dt
-            for motor, target, angle in zip(motors, targets, current, strict=True):
+            remaining = (n - k) * self.dt
+            for motor, target, angle in zip(self.motors, targets, current, strict=True):
                 # SimpleMotor drives parent.w - child.w to `rate`, hence the sign.
-                set_rate(motor, (angle - target) / remaining)
-            if k == 0:
-                self.space.step(dt)
-            else:
-                step(space, dt)
-            current = _relative([get_angle(body) for body in bodies])
+                _set_rate(motor, (angle - target) / remaining)
+            self.space.step(self.dt)
+            current = self.angles()
         self.set_angles(current)
 
     def zones_touched_by_point(self, point: tuple[float, float]) -> int:

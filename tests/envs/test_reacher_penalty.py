@@ -77,40 +77,26 @@ def test_realised_increment_matches_command(link_lengths: tuple[float, ...]) -> 
     assert worst < math.radians(0.5)
 
 
-def test_servo_fast_path_is_bitwise_the_public_pymunk_api() -> None:
-    """``PymunkArm.move`` calls Chipmunk through cffi; the same servo on pymunk's API gives the same bits."""
-    from itertools import pairwise
-
+def test_reset_arm_is_bitwise_a_fresh_arm() -> None:
+    """One space for the arm's life (thread safety): a reset arm still depends on nothing but its angles."""
     from sb3_demos_envs.arm import PymunkArm
     from sb3_demos_envs.layout import ArenaLayout
 
-    def public_move(arm: PymunkArm, increments: np.ndarray) -> None:
-        def angles() -> list[float]:
-            absolute = [body.angle for body in arm.bodies]
-            return [absolute[0]] + [b - a for a, b in pairwise(absolute)]
-
-        start = angles()
-        targets = [a + d for a, d in zip(start, increments, strict=True)]
-        for k in range(arm.n_substeps):
-            current = angles() if k else start
-            for motor, target, angle in zip(arm.motors, targets, current, strict=True):
-                motor.rate = (angle - target) / ((arm.n_substeps - k) * arm.dt)
-            arm.space.step(arm.dt)
-        arm.set_angles(angles())
-
     layout = ArenaLayout()
-    fast, public = PymunkArm(layout), PymunkArm(layout)
+    reused = PymunkArm(layout)
     rng = np.random.default_rng(1)
-    for step in range(100):
-        increments = rng.uniform(-1, 1, 3) * math.radians(30)
-        fast.move(increments)
-        public_move(public, increments)
-        assert fast.angles() == public.angles(), step
-        assert fast.points() == public.points(), step
-        if step % 21 == 20:
-            start = rng.uniform(-math.pi, math.pi, 3)
-            fast.reset(start)
-            public.reset(start)
+    for _ in range(3):
+        start = rng.uniform(-math.pi, math.pi, 3)
+        increments = rng.uniform(-1, 1, (21, 3)) * math.radians(30)
+        reused.reset(start)
+        fresh = PymunkArm(layout)
+        fresh.reset(start)
+        for step, increment in enumerate(increments):
+            reused.move(increment)
+            fresh.move(increment)
+            assert reused.angles() == fresh.angles(), step
+            assert reused.points() == fresh.points(), step
+    assert len(reused.space.constraints) == 2 * layout.n_joints  # old joints left the space
 
 
 def test_dense_reward_formula_and_terms() -> None:
