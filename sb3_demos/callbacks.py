@@ -5,6 +5,7 @@ from __future__ import annotations
 from stable_baselines3.common.callbacks import BaseCallback
 
 from sb3_demos.buffers import DemoReplayBuffer
+from sb3_demos.demos import bare_env_id
 
 
 class DemoBufferCallback(BaseCallback):
@@ -35,7 +36,7 @@ class DemoBufferCallback(BaseCallback):
         buffer.load_demos()
         spec = self.training_env.get_attr("spec", [0])[0]
         recorded = buffer.demo_metadata.get("env_id")
-        if spec is not None and recorded is not None and recorded != spec.id:
+        if spec is not None and recorded is not None and bare_env_id(recorded) != bare_env_id(spec.id):
             raise ValueError(f"the demonstrations were collected on {recorded!r}, the model trains on {spec.id!r}")
         if self.verbose:
             print(f"{buffer.n_demos} demonstration transitions from {recorded}, demo ratio {buffer.current_demo_ratio():.2f}")

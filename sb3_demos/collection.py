@@ -16,11 +16,13 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from filelock import FileLock
 from gymnasium import spaces
 from tqdm.auto import tqdm
 
-from sb3_demos.demos import DemoDataset, concatenate_observations, describe_space, scale_actions, unscale_actions
+from sb3_demos.demos import DemoDataset, bare_env_id, concatenate_observations, describe_space, scale_actions, unscale_actions
 from sb3_demos.experts import load_expert
+from sb3_demos.zoo import import_env_packages
 
 
 def _versions() -> dict[str, str]:
@@ -37,12 +39,6 @@ def _versions() -> dict[str, str]:
     }
 
 
-def _import_env_packages(env_id: str) -> None:
-    """Make the package's ids available (``module:EnvId`` ids import their module in gym.make)."""
-    if env_id.startswith("ReacherPenalty"):
-        import sb3_demos_envs  # noqa: F401
-
-
 def collect_demos(
     env_id: str,
     expert: Any = "ik",
@@ -55,7 +51,8 @@ def collect_demos(
 ) -> DemoDataset:
     """Run ``expert`` (see :func:`sb3_demos.experts.load_expert`) for ``n_episodes`` and record them.
 
-    :param env_id: a registered Gymnasium id with a Box action space
+    :param env_id: a registered Gymnasium id with a Box action space (``module:EnvId`` imports
+        ``module`` first); the file records the id without the module prefix
     :param expert: expert specification or object with ``predict``
     :param n_episodes: number of episodes
     :param noise_std: std of the Gaussian action noise, in normalised action units
@@ -68,7 +65,7 @@ def collect_demos(
         raise ValueError(f"`n_episodes` must be an integer >= 1, got {n_episodes!r}")
     if not isinstance(noise_std, (int, float)) or not np.isfinite(noise_std) or noise_std < 0:
         raise ValueError(f"`noise_std` must be a finite number >= 0, got {noise_std!r}")
-    _import_env_packages(env_id)
+    import_env_packages((), env_id)
     env_kwargs = dict(env_kwargs or {})
     env = gym.make(env_id, **env_kwargs)
     action_space = env.action_space
@@ -83,6 +80,7 @@ def collect_demos(
     observations, next_observations, actions = [], [], []
     rewards, terminated, truncated, episode_ids = [], [], [], []
     successes, penalty_episodes = [], []
+    has_zones = False  # the summary mentions penalty zones only for envs that report them
     obs, _ = env.reset(seed=seed)
     for episode in tqdm(range(n_episodes), desc=f"collecting {env_id}", disable=not progress_bar, unit="episode"):
         done, touched, info = False, False, dict[str, Any]()
@@ -100,6 +98,7 @@ def collect_demos(
             terminated.append(term)
             truncated.append(trunc and not term)
             episode_ids.append(episode)
+            has_zones |= "in_penalty_zone" in info
             touched |= bool(info.get("in_penalty_zone", False))
             done = term or trunc
             obs = next_obs
@@ -115,8 +114,9 @@ def collect_demos(
         "success_rate": float(np.mean(successes)),
         "mean_return": float(np.mean(returns)),
         "std_return": float(np.std(returns)),
-        "penalty_episodes": int(np.sum(penalty_episodes)),
     }
+    if has_zones:
+        summary["penalty_episodes"] = int(np.sum(penalty_episodes))
     dataset = DemoDataset(
         observations=concatenate_observations(observations),
         actions=np.asarray(actions, dtype=action_space.dtype),
@@ -126,7 +126,7 @@ def collect_demos(
         truncated=np.asarray(truncated, dtype=bool),
         episode_ids=np.asarray(episode_ids, dtype=np.int64),
         metadata={
-            "env_id": env_id,
+            "env_id": env.spec.id if env.spec is not None else bare_env_id(env_id),
             "env_kwargs": env_kwargs,
             "expert": str(expert),
             "noise_std": float(noise_std),
@@ -142,7 +142,8 @@ def collect_demos(
         print(
             f"{env_id}: {summary['episodes']} episodes, {summary['transitions']} transitions, "
             f"success rate {summary['success_rate']:.1%}, mean return {summary['mean_return']:.1f} "
-            f"+/- {summary['std_return']:.1f}, {summary['penalty_episodes']} episodes entering a penalty zone"
+            f"+/- {summary['std_return']:.1f}"
+            + (f", {summary['penalty_episodes']} episodes entering a penalty zone" if has_zones else "")
         )
     return dataset
 
@@ -191,14 +192,25 @@ class DemoRecipe:
                 )
 
     def load_or_collect(self, progress_bar: bool = True) -> DemoDataset:
+        """The cached file, checked against the recipe, or a new collection saved there.
+
+        A file lock (``<path>.lock``) makes processes that need the same recipe at once wait for
+        the first one's collection instead of collecting it twice; the file itself is written
+        atomically (:meth:`DemoDataset.save`).
+
+        :param progress_bar: show a progress bar while collecting
+        :return: the dataset
+        """
         path = Path(self.path)
-        if path.exists():
-            dataset = DemoDataset.load(path)
-            self.check(dataset)
-            return dataset
-        settings = {k: v for k, v in asdict(self).items() if k != "path"}
-        dataset = collect_demos(progress_bar=progress_bar, **settings)
-        dataset.save(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with FileLock(f"{path}.lock"):
+            if path.exists():
+                dataset = DemoDataset.load(path)
+                self.check(dataset)
+                return dataset
+            settings = {k: v for k, v in asdict(self).items() if k != "path"}
+            dataset = collect_demos(progress_bar=progress_bar, **settings)
+            dataset.save(path)
         print(f"saved demonstrations to {path}")
         return dataset
 

@@ -22,6 +22,10 @@ key                    content
 from __future__ import annotations
 
 import json
+import os
+import tempfile
+import zipfile
+import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -41,6 +45,15 @@ def describe_space(space: spaces.Space) -> dict[str, Any]:
     if isinstance(space, spaces.Box):
         return {"type": "Box", "shape": list(space.shape), "dtype": str(space.dtype)}
     raise TypeError(f"demonstrations support Box and Dict-of-Box spaces, got {space}")
+
+
+def bare_env_id(env_id: str) -> str:
+    """An env id without its ``module:`` prefix (``gym.make("module:EnvId")`` imports ``module``).
+
+    :param env_id: an env id, possibly ``module:EnvId``
+    :return: ``EnvId``
+    """
+    return env_id.rsplit(":", 1)[-1]
 
 
 def scale_actions(actions: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
@@ -172,9 +185,15 @@ class DemoDataset:
             )
 
     def check_env_id(self, env_id: str) -> None:
-        """Raise ``ValueError`` if the file was collected on another env id."""
+        """Raise ``ValueError`` if the file was collected on another env id.
+
+        Ids are compared without a ``module:`` prefix (``gymnasium_robotics:FetchReach-v4`` is
+        ``FetchReach-v4``).
+
+        :param env_id: the id of the env the demonstrations are used on
+        """
         recorded = self.metadata.get("env_id")
-        if recorded is not None and recorded != env_id:
+        if recorded is not None and bare_env_id(recorded) != bare_env_id(env_id):
             raise ValueError(f"these demonstrations were collected on {recorded!r}, not on {env_id!r}")
 
     # -- statistics --------------------------------------------------------------------------
@@ -183,7 +202,15 @@ class DemoDataset:
 
     # -- files -------------------------------------------------------------------------------
     def save(self, path: str | Path) -> Path:
-        """Write the dataset as a compressed ``.npz`` file (parent folders created)."""
+        """Write the dataset as a compressed ``.npz`` file (parent folders created).
+
+        The write is atomic: the data go to a temporary file in the same folder, which then
+        replaces ``path``, so a reader never sees a half-written file and an interrupted write
+        leaves no file behind.
+
+        :param path: destination, ending with ``.npz``
+        :return: the path written
+        """
         path = Path(path)
         if path.suffix != ".npz":
             raise ValueError(f"demonstration files end with .npz, got {path}")
@@ -199,12 +226,23 @@ class DemoDataset:
         }
         metadata = {"format_version": FORMAT_VERSION, **self.metadata}
         arrays["metadata"] = np.array(json.dumps(metadata, sort_keys=True))
-        np.savez_compressed(path, **arrays)  # type: ignore[arg-type]
+        handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        try:
+            with os.fdopen(handle, "wb") as file:
+                np.savez_compressed(file, **arrays)  # type: ignore[arg-type]
+            os.replace(temporary, path)
+        except BaseException:
+            Path(temporary).unlink(missing_ok=True)
+            raise
         return path
 
     @classmethod
     def load(cls, path: str | Path) -> DemoDataset:
-        """Read and validate a file written by :meth:`save` (no pickle)."""
+        """Read and validate a file written by :meth:`save` (no pickle).
+
+        :param path: a ``.npz`` file
+        :return: the dataset
+        """
         path = Path(path)
         if not path.exists():
             raise FileNotFoundError(f"no demonstration file at {path}; create one with `sb3-demos collect` or give a recipe")
@@ -213,11 +251,18 @@ class DemoDataset:
                 contents = {key: data[key] for key in data.files}
         except ValueError as error:  # object arrays need pickle: not a file of ours
             raise ValueError(f"{path} is not a valid demonstration file: {error}") from error
+        except (zipfile.BadZipFile, EOFError, OSError, KeyError, zlib.error) as error:  # truncated or corrupt
+            raise ValueError(
+                f"{path} is truncated or corrupt ({type(error).__name__}: {error}); delete it and collect it again"
+            ) from error
         required = {"actions", "rewards", "terminated", "truncated", "episode_ids", "metadata"}
         missing = required - set(contents)
         if missing:
             raise ValueError(f"{path} is not a demonstration file: missing {sorted(missing)}")
-        metadata = json.loads(str(contents.pop("metadata")))
+        try:
+            metadata = json.loads(str(contents.pop("metadata")))
+        except json.JSONDecodeError as error:
+            raise ValueError(f"{path} is not a demonstration file: its metadata is not JSON ({error})") from error
         if metadata.get("format_version") != FORMAT_VERSION:
             raise ValueError(f"{path} has format version {metadata.get('format_version')}, expected {FORMAT_VERSION}")
 

@@ -22,9 +22,10 @@ import numpy as np
 from stable_baselines3 import TD3
 
 import sb3_demos_envs
+from sb3_demos.hyperparams import get_path
 
 ENV_ID = "ReacherPenaltySparse-v0"
-HYPERPARAMS = Path(__file__).resolve().parents[1] / "hyperparams" / "td3_ddpgfd.yml"
+HYPERPARAMS = get_path("td3_ddpgfd")  # installed with the package
 
 
 def evaluate(predict, n_episodes: int) -> dict[str, float]:  # type: ignore[no-untyped-def]

@@ -1,0 +1,125 @@
+"""Build an SB3 model from an rl_zoo3 hyperparameter file with rl_zoo3's own code, outside ``rl_zoo3.train``.
+
+``sb3-demos bc`` needs the model ``rl_zoo3.train`` would build (policy class and kwargs,
+``lin_`` schedules, action noise, ``env_wrapper``, ``normalize``), without training it. This
+module hands the YAML entry to an :class:`rl_zoo3.exp_manager.ExperimentManager` and uses its
+reading and preprocessing steps and its ``create_envs``, so a YAML means the same thing here and
+in ``rl_zoo3.train``. Where the file has no entry for the env (and no ``default`` entry), the
+algorithm's SB3 defaults are used, with ``MultiInputPolicy`` for Dict observations.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import importlib
+import io
+import tempfile
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+from gymnasium import spaces
+from rl_zoo3 import ALGOS
+from rl_zoo3.exp_manager import ExperimentManager
+from stable_baselines3.common.base_class import BaseAlgorithm
+
+from sb3_demos.hyperparams import get_path
+
+
+def import_env_packages(packages: Iterable[str] = (), env_id: str | None = None) -> None:
+    """Import the modules that register env ids, as rl_zoo3's ``--gym-packages`` does.
+
+    :param packages: module names (``gymnasium_robotics``, ``sb3_demos_envs``, ...)
+    :param env_id: an env id; this package's own ``ReacherPenalty*`` ids need no package named
+    """
+    for name in packages:
+        try:
+            importlib.import_module(name)
+        except ImportError as error:
+            raise ValueError(f"cannot import the env package {name!r} (--gym-packages): {error}") from error
+    if env_id is not None and env_id.split(":")[-1].startswith("ReacherPenalty"):
+        import sb3_demos_envs  # noqa: F401
+
+
+def default_conf_file(algo: str) -> Path | None:
+    """The shipped ``{algo}.yml``, or ``None`` if this package ships none for ``algo``.
+
+    :param algo: rl_zoo3 algorithm name
+    :return: the installed path, or ``None``
+    """
+    try:
+        return get_path(algo)
+    except ValueError:
+        return None
+
+
+def make_zoo_model(
+    algo: str,
+    env_id: str,
+    conf_file: str | Path | None = None,
+    env_kwargs: dict[str, Any] | None = None,
+    seed: int = 0,
+    device: str = "auto",
+    verbose: int = 1,
+) -> BaseAlgorithm:
+    """The untrained model ``python -m rl_zoo3.train --algo ALGO --env ENV_ID --conf-file CONF`` would train.
+
+    :param algo: an rl_zoo3 algorithm name (``td3``, ``sac``, ``tqc``, ``ppo``, ...)
+    :param env_id: a registered env id (import its package first, see :func:`import_env_packages`)
+    :param conf_file: an rl_zoo3 hyperparameter file (``.yml``, ``.py`` or a module name);
+        ``None``: this package's ``{algo}.yml``, or SB3's defaults if it ships none
+    :param env_kwargs: keyword arguments of the env (as rl_zoo3's ``--env-kwargs``)
+    :param seed: seed of the model and its env
+    :param device: PyTorch device
+    :param verbose: 1 prints one line saying where the hyperparameters came from
+    :return: the model, with its (vectorised, possibly normalised and wrapped) env
+    """
+    if algo not in ALGOS:
+        raise ValueError(f"unknown algorithm {algo!r}; rl_zoo3 knows {', '.join(ALGOS)}")
+    import_env_packages((), env_id)
+    if conf_file is not None:
+        text = str(conf_file)
+        if text.endswith((".yml", ".yaml", ".py")) and not Path(text).is_file():
+            raise ValueError(f"the hyperparameter file {text} does not exist")
+        config: str | None = text
+    else:
+        shipped = default_conf_file(algo)
+        config = None if shipped is None else str(shipped)
+    with tempfile.TemporaryDirectory() as log_folder:
+        manager = ExperimentManager(
+            argparse.Namespace(),
+            algo,
+            env_id,
+            log_folder,
+            n_timesteps=1,  # never trained; keeps rl_zoo3 from requiring `n_timesteps`
+            env_kwargs=env_kwargs,
+            seed=seed,
+            config=config or "",
+            device=device,
+            verbose=0,
+        )
+        entry = None
+        if config is not None:
+            quiet = io.StringIO()
+            try:
+                with contextlib.redirect_stdout(quiet):
+                    entry, _ = manager.read_hyperparameters()
+            except ValueError as error:
+                if "Hyperparameters not found" not in str(error):
+                    raise
+        if entry is None:
+            probe = manager.create_envs(1, no_log=True)
+            policy = "MultiInputPolicy" if isinstance(probe.observation_space, spaces.Dict) else "MlpPolicy"
+            probe.close()
+            entry = {"policy": policy, "n_timesteps": 0}
+            source = f"{'no entry for ' + env_id + ' in ' + config if config else 'no shipped ' + algo + '.yml'}: "
+            source += f"{algo.upper()} with SB3's defaults and {policy}"
+        else:
+            source = f"hyperparameters of {env_id} from {config}"
+        hyperparams, manager.env_wrapper, _, manager.vec_env_wrapper = manager._preprocess_hyperparams(entry)
+        env = manager.create_envs(manager.n_envs, no_log=True)
+        hyperparams = manager._preprocess_action_noise(hyperparams, {}, env)
+    if verbose:
+        print(source)
+    return ALGOS[algo](env=env, seed=seed, device=device, verbose=0, **hyperparams)
