@@ -26,16 +26,15 @@ def wheel_venv(tmp_path_factory: pytest.TempPathFactory) -> Path:
     repo = Path(__file__).resolve().parents[1]
     root = tmp_path_factory.mktemp("wheel")
     subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "--no-build-isolation", "-w", str(root / "dist"), str(repo)],
+        [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation", "-w", str(root / "dist"), str(repo)],
         check=True,
         cwd=root,
     )
     (wheel,) = (root / "dist").glob("sb3_demos-*.whl")
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(root / "venv")], check=True)
     python = root / "venv" / "bin" / "python"
-    purelib = subprocess.run(
-        [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], check=True, capture_output=True, text=True
-    ).stdout.strip()
+    command = [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"]
+    purelib = subprocess.run(command, check=True, capture_output=True, text=True).stdout.strip()
     dependencies = {sysconfig.get_paths()["purelib"], *site.getsitepackages()}
     (Path(purelib) / "test_dependencies.pth").write_text("\n".join(sorted(dependencies)) + "\n")
     subprocess.run(
@@ -59,9 +58,8 @@ def test_installed_wheel_runs_quickstart_and_bc_from_an_empty_directory(wheel_ve
     shipped = run_in(wheel_venv, [str(wheel_venv / "sb3-demos"), "hyperparams", "td3_ddpgfd"], tmp_path).stdout.strip()
     assert shipped.startswith(str(wheel_venv.parent)) and Path(shipped).is_file()
 
-    result = run_in(
-        wheel_venv, [python, "-m", "sb3_demos.quickstart", "--output", "qs", "--n-timesteps", "300", "--eval-episodes", "2"], tmp_path
-    )
+    quickstart = [python, "-m", "sb3_demos.quickstart", "--output", "qs", "--n-timesteps", "300", "--eval-episodes", "2"]
+    result = run_in(wheel_venv, quickstart, tmp_path)
     assert "TD3 + demo buffer  success" in result.stdout and "IK expert          success 100.0%" in result.stdout
     assert Image.open(tmp_path / "qs" / "learning_curve.png").size[0] > 300
     assert Image.open(tmp_path / "qs" / "arm.gif").n_frames > 5  # PIL merges identical frames (the arm at rest)
