@@ -9,7 +9,7 @@ with it, so the actor's function cannot change); the "critic" is the value head.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
-from typing import Any
+from typing import Any, cast
 
 import torch as th
 from stable_baselines3 import SAC, TD3
@@ -33,7 +33,7 @@ def actor_parameters(model: BaseAlgorithm) -> list[th.nn.Parameter]:
     if isinstance(model, (TD3, SAC)):
         return list(model.actor.parameters())
     policy = model.policy
-    assert isinstance(policy, ActorCriticPolicy)
+    policy = cast(ActorCriticPolicy, policy)  # checked by _check
     modules: list[th.nn.Module] = [policy.mlp_extractor.policy_net, policy.action_net]
     modules.append(policy.features_extractor if policy.share_features_extractor else policy.pi_features_extractor)
     params = [p for module in modules for p in module.parameters()]
@@ -48,7 +48,7 @@ def critic_parameters(model: BaseAlgorithm) -> list[th.nn.Parameter]:
     if isinstance(model, (TD3, SAC)):
         return list(model.critic.parameters())
     policy = model.policy
-    assert isinstance(policy, ActorCriticPolicy)
+    policy = cast(ActorCriticPolicy, policy)  # checked by _check
     modules: list[th.nn.Module] = [policy.mlp_extractor.value_net, policy.value_net]
     if not policy.share_features_extractor:
         modules.append(policy.vf_features_extractor)

@@ -5,9 +5,11 @@ What is fitted, per algorithm:
 * ``TD3`` / ``DDPG``: MSE between the deterministic actor output and the demonstration action
   scaled to [-1, 1] exactly as SB3 scales buffer actions; the target actor is synced after.
 * ``SAC``: MSE between the *deterministic* action (``tanh`` of the Gaussian mean) and the scaled
-  demonstration action. The log-std head is not fitted: it keeps its initial std, which SAC's
-  entropy tuning then adapts (a log-likelihood fit would shrink the std towards the
-  demonstration noise and remove the exploration SAC needs after initialisation).
+  demonstration action. SAC's log-std is a state-dependent linear head on the same latent
+  features as the mean: it is not fitted, but fitting the mean moves those features, so the std
+  after cloning is whatever the head makes of them, not the initial one (SAC's entropy tuning
+  then adapts it). A log-likelihood fit would instead shrink the std towards the demonstration
+  noise and remove the exploration SAC needs after initialisation.
 * ``PPO`` / ``A2C``: MSE between the Gaussian mean (the deterministic action) and the
   demonstration action (in env units, or scaled if the policy squashes its output); the
   state-independent ``log_std`` is not fitted, for the same reason (and the noise-base policy
@@ -36,6 +38,7 @@ from tqdm.auto import tqdm
 from sb3_demos.actor_critic import actor_parameters
 from sb3_demos.collection import load_demos
 from sb3_demos.demos import DemoDataset
+from sb3_demos.wrappers import demos_for_env
 
 
 @dataclass
@@ -67,7 +70,7 @@ def _targets(model: BaseAlgorithm, actions: np.ndarray) -> np.ndarray:
 def prepare_observations(model: BaseAlgorithm, dataset: DemoDataset, init_vec_normalize: bool = True) -> np.ndarray:
     """Demonstration observations as the model's actor will see them (VecNormalize applied)."""
     if not isinstance(dataset.observations, np.ndarray):
-        raise TypeError("behaviour cloning supports Box observations")
+        raise TypeError("behaviour cloning supports Box observations; these demonstrations have Dict observations")
     observations = dataset.observations.astype(np.float32)
     vec_normalize = model.get_vec_normalize_env()
     if vec_normalize is not None and vec_normalize.norm_obs:
@@ -75,6 +78,16 @@ def prepare_observations(model: BaseAlgorithm, dataset: DemoDataset, init_vec_no
             vec_normalize.obs_rms.update(observations)  # type: ignore[union-attr]
         observations = np.asarray(vec_normalize.normalize_obs(observations), dtype=np.float32)
     return observations
+
+
+def _check_arguments(validation_fraction: float, **counts: int) -> None:
+    for name, value in counts.items():
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"`{name}` must be an integer >= 1, got {value!r}")
+    if isinstance(validation_fraction, bool) or not isinstance(validation_fraction, (int, float)):
+        raise ValueError(f"`validation_fraction` must be a number in [0, 1), got {validation_fraction!r}")
+    if not 0 <= validation_fraction < 1:
+        raise ValueError(f"`validation_fraction` must be in [0, 1), got {validation_fraction!r}")
 
 
 def behaviour_clone(
@@ -106,15 +119,8 @@ def behaviour_clone(
     :param progress_bar: show a progress bar over epochs
     :param verbose: 1 prints a summary
     """
-    if not isinstance(n_epochs, int) or n_epochs < 1:
-        raise ValueError(f"`n_epochs` must be an integer >= 1, got {n_epochs!r}")
-    if not isinstance(batch_size, int) or batch_size < 1:
-        raise ValueError(f"`batch_size` must be an integer >= 1, got {batch_size!r}")
-    if not 0 <= validation_fraction < 1:
-        raise ValueError(f"`validation_fraction` must be in [0, 1), got {validation_fraction!r}")
-    if not isinstance(patience, int) or patience < 1:
-        raise ValueError(f"`patience` must be an integer >= 1, got {patience!r}")
-    dataset = load_demos(demos)
+    _check_arguments(n_epochs=n_epochs, batch_size=batch_size, patience=patience, validation_fraction=validation_fraction)
+    dataset = demos_for_env(load_demos(demos), model.get_env(), verbose=verbose)
     dataset.check_spaces(model.observation_space, model.action_space)
     observations = prepare_observations(model, dataset, init_vec_normalize)
     targets = _targets(model, dataset.actions.astype(np.float32)).astype(np.float32)
@@ -123,6 +129,10 @@ def behaviour_clone(
     episodes = rng.permutation(dataset.n_episodes)
     n_val = math.ceil(validation_fraction * dataset.n_episodes) if validation_fraction > 0 and dataset.n_episodes > 1 else 0
     validation = np.isin(dataset.episode_ids, episodes[:n_val])
+    if validation.all():
+        raise ValueError(
+            f"no training transitions: validation_fraction={validation_fraction} holds out all {dataset.n_episodes} episodes"
+        )
     device = model.device
     train_obs = th.as_tensor(observations[~validation], device=device)
     train_act = th.as_tensor(targets[~validation], device=device)
@@ -146,6 +156,14 @@ def behaviour_clone(
             optimizer.step()
             total += loss.item() * len(batch)
         result.train_losses.append(total / len(order))
+        if not math.isfinite(result.train_losses[-1]):
+            with th.no_grad():  # leave the actor as it was before the divergence
+                for parameter, best in zip(params, best_state, strict=True):
+                    parameter.copy_(best)
+            raise ValueError(
+                f"behaviour cloning diverged: training loss {result.train_losses[-1]} in epoch {epoch} "
+                f"(learning_rate={learning_rate}); the actor was reset to its weights before that epoch's best"
+            )
         with th.no_grad():
             if n_val:
                 score = th.nn.functional.mse_loss(_predict_actions(model, val_obs), val_act).item()
@@ -240,9 +258,10 @@ class BCRegularizerCallback(BaseCallback):
         model = self.model
         if not isinstance(model, (TD3, SAC)):
             raise TypeError(f"BCRegularizerCallback supports DDPG, TD3 and SAC, got {type(model).__name__}")
-        dataset = load_demos(self.demos)
+        dataset = demos_for_env(load_demos(self.demos), model.get_env(), verbose=self.verbose)
         dataset.check_spaces(model.observation_space, model.action_space)
-        assert isinstance(dataset.observations, np.ndarray)
+        if not isinstance(dataset.observations, np.ndarray):
+            raise TypeError("BCRegularizerCallback supports Box observations; these demonstrations have Dict observations")
         self._observations = dataset.observations.astype(np.float32)
         self._actions = th.as_tensor(_targets(model, dataset.actions.astype(np.float32)), device=model.device)
         self._rng = np.random.default_rng(0)

@@ -10,10 +10,11 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
-from stable_baselines3.common.vec_env import VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from sb3_demos.collection import load_demos
 from sb3_demos.demos import DemoDataset, scale_actions
+from sb3_demos.wrappers import demos_for_env
 
 
 class DemoReplayBuffer(ReplayBuffer):
@@ -109,18 +110,24 @@ class DemoReplayBuffer(ReplayBuffer):
         self.last_n_demo_samples = 0
 
     # -- demonstrations ----------------------------------------------------------------------
-    def load_demos(self) -> None:
+    def load_demos(self, env: VecEnv | None = None) -> None:
         """Load (or collect) the demonstrations now; idempotent.
 
         They are appended as rows ``buffer_size:`` of SB3's own storage arrays (the same
         transition in every env column), which SB3's FIFO writes never reach; one index then
         gathers a mixed batch.
+
+        :param env: the training env; on a :class:`~sb3_demos.wrappers.ResidualActionWrapper` env
+            the demonstrations' absolute actions are converted to residual actions
+            (:func:`sb3_demos.wrappers.demos_for_env`). :class:`sb3_demos.callbacks.DemoBufferCallback`
+            passes it; without it, the first ``add`` from a residual env raises ``ValueError``.
         """
         if self._demos_loaded:
             return
-        dataset = load_demos(self.demos_spec)
+        dataset = demos_for_env(load_demos(self.demos_spec), env)
         dataset.check_spaces(self.observation_space, self.action_space)
-        assert isinstance(dataset.observations, np.ndarray) and isinstance(dataset.next_observations, np.ndarray)
+        if not isinstance(dataset.observations, np.ndarray) or not isinstance(dataset.next_observations, np.ndarray):
+            raise TypeError("DemoReplayBuffer needs demonstrations with Box observations, got Dict observations")
         low, high = self.action_space.low, self.action_space.high  # type: ignore[attr-defined]
         scaled_actions = scale_actions(dataset.actions.reshape(len(dataset), -1), low, high)
         timeouts = dataset.truncated & ~dataset.terminated
@@ -153,9 +160,23 @@ class DemoReplayBuffer(ReplayBuffer):
         return self.demo_ratio + progress * (self.demo_ratio_end - self.demo_ratio)
 
     # -- SB3 buffer interface ----------------------------------------------------------------
-    def add(self, *args: Any, **kwargs: Any) -> None:
+    def add(
+        self,
+        obs: np.ndarray,
+        next_obs: np.ndarray,
+        action: np.ndarray,
+        reward: np.ndarray,
+        done: np.ndarray,
+        infos: list[dict[str, Any]],
+    ) -> None:
         self.load_demos()
-        super().add(*args, **kwargs)
+        if self.n_added == 0 and "residual" not in self.demo_metadata and any("residual_action" in i for i in infos):
+            raise ValueError(
+                "the env is wrapped in ResidualActionWrapper, but the demonstrations hold absolute actions: add "
+                "sb3_demos.callbacks.DemoBufferCallback to the callbacks (it converts them to residual actions) or call "
+                "buffer.load_demos(env) before training"
+            )
+        super().add(obs, next_obs, action, reward, done, infos)
         self.n_added += self.n_envs
 
     def sample(self, batch_size: int, env: VecNormalize | None = None) -> ReplayBufferSamples:
@@ -183,7 +204,7 @@ class DemoReplayBuffer(ReplayBuffer):
         Online windows wrap around the FIFO and stop at the newest transition; demonstration
         windows stop at their episode's end, which always lies inside the demo rows.
         """
-        assert self.gamma is not None
+        gamma = float(self.gamma or 0.0)  # set (checked in __init__) whenever n_steps > 1
         cols = np.random.randint(0, self.n_envs, size=len(rows))
         steps = np.arange(self.n_steps)
         window = rows[:, None] + steps
@@ -197,7 +218,7 @@ class DemoReplayBuffer(ReplayBuffer):
         last = np.where(ends.any(axis=1), ends.argmax(axis=1), self.n_steps - 1)
         mask = steps[None, :] <= last[:, None]
         rewards = self._normalize_reward(self.rewards[window, cols[:, None]], env)
-        returns = (rewards * (self.gamma**steps)[None, :] * mask).sum(axis=1, keepdims=True)
+        returns = (rewards * (gamma**steps)[None, :] * mask).sum(axis=1, keepdims=True)
         index = np.arange(len(rows))
         last_rows = window[index, last]
         final_dones = done_seq[index, last] & ~timeout_seq[index, last]
@@ -207,5 +228,5 @@ class DemoReplayBuffer(ReplayBuffer):
             next_observations=self.to_torch(self._normalize_obs(self.next_observations[last_rows, cols], env)),  # type: ignore[arg-type]
             dones=self.to_torch(final_dones[:, None].astype(np.float32)),
             rewards=self.to_torch(returns.astype(np.float32)),
-            discounts=self.to_torch((self.gamma ** (last[:, None] + 1)).astype(np.float32)),
+            discounts=self.to_torch((gamma ** (last[:, None] + 1)).astype(np.float32)),
         )

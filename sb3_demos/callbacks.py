@@ -14,7 +14,12 @@ class DemoBufferCallback(BaseCallback):
     At training start the demonstrations are loaded (collected first if a recipe asks for it)
     and their env id is compared with the training env's: demonstrations from another env (for
     instance dense-reward demos in a sparse-reward run, whose spaces are identical) raise a
-    ``ValueError``. Every rollout end logs ``train/demo_ratio`` (the current ratio) and
+    ``ValueError``; so does an algorithm-level ``n_steps`` or ``gamma`` that differs from the
+    buffer's (SB3 hands its ``n_steps`` to the buffer only when ``replay_buffer_class`` is unset,
+    so ``n_steps: 3`` beside a demo buffer would silently train one-step returns: give them in
+    ``replay_buffer_kwargs``). On a :class:`~sb3_demos.wrappers.ResidualActionWrapper` env the
+    demonstrations' actions are converted to residual actions first. Every rollout end logs
+    ``train/demo_ratio`` (the current ratio) and
     ``train/demo_samples`` (demonstrations in the last batch).
 
     :param verbose: verbosity level
@@ -33,7 +38,16 @@ class DemoBufferCallback(BaseCallback):
 
     def _on_training_start(self) -> None:
         buffer = self._buffer()
-        buffer.load_demos()
+        model_n_steps = int(getattr(self.model, "n_steps", 1))
+        if model_n_steps > 1 and model_n_steps != buffer.n_steps:
+            raise ValueError(
+                f"the algorithm has n_steps={model_n_steps} but its DemoReplayBuffer n_steps={buffer.n_steps}: SB3 does not "
+                "pass n_steps to a custom buffer; set `n_steps` (and `gamma`) in replay_buffer_kwargs instead"
+            )
+        model_gamma = float(getattr(self.model, "gamma", 0.0))
+        if buffer.n_steps > 1 and buffer.gamma != model_gamma:
+            raise ValueError(f"the algorithm has gamma={model_gamma} but its DemoReplayBuffer gamma={buffer.gamma}")
+        buffer.load_demos(self.training_env)
         spec = self.training_env.get_attr("spec", [0])[0]
         recorded = buffer.demo_metadata.get("env_id")
         if spec is not None and recorded is not None and bare_env_id(recorded) != bare_env_id(spec.id):

@@ -29,7 +29,7 @@ import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from gymnasium import spaces
@@ -156,23 +156,21 @@ class DemoDataset:
                 f"the env has {type(observation_space).__name__} observations"
             )
         if isinstance(observation_space, spaces.Dict):
-            assert isinstance(self.observations, dict)  # for mypy: checked just above
-            if set(observation_space.spaces) != set(self.observations):
+            parts = cast(dict[str, np.ndarray], self.observations)  # Dict on both sides: checked just above
+            if set(observation_space.spaces) != set(parts):
                 raise ValueError(
-                    f"demonstration observation keys {sorted(self.observations)} differ from the env's "
-                    f"{sorted(observation_space.spaces)}"
+                    f"demonstration observation keys {sorted(parts)} differ from the env's {sorted(observation_space.spaces)}"
                 )
             for key, sub in observation_space.spaces.items():
-                if self.observations[key].shape[1:] != sub.shape:
+                if parts[key].shape[1:] != sub.shape:
                     raise ValueError(
-                        f"demonstration observations[{key!r}] have shape {self.observations[key].shape[1:]}, "
-                        f"the env's {sub.shape}"
+                        f"demonstration observations[{key!r}] have shape {parts[key].shape[1:]}, the env's {sub.shape}"
                     )
         else:
-            assert isinstance(self.observations, np.ndarray)
-            if self.observations.shape[1:] != observation_space.shape:
+            array = cast(np.ndarray, self.observations)
+            if array.shape[1:] != observation_space.shape:
                 raise ValueError(
-                    f"demonstration observations have shape {self.observations.shape[1:]}, the env's {observation_space.shape}"
+                    f"demonstration observations have shape {array.shape[1:]}, the env's {observation_space.shape}"
                 )
         if not isinstance(action_space, spaces.Box):
             raise TypeError(f"demonstrations need a Box action space, got {action_space}")

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections import deque
 
 import numpy as np
+import torch as th
 from stable_baselines3 import SAC, TD3
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise, VectorizedActionNoise
@@ -44,6 +45,13 @@ class PreheatCallback(BaseCallback):
     update follows env step N + 1. Logs ``preheat/active`` (1 while frozen) and
     ``preheat/end_step`` (the last pre-heated step).
 
+    On-policy models (PPO, A2C) pre-heat in whole rollouts: pre-heating ends at the first rollout
+    boundary at or after ``n_steps`` (``n_steps=600`` with 512-step rollouts: 1024 steps), so every
+    rollout is collected and trained on with one noise level (PPO's probability ratios compare
+    like with like) and one frozen or free actor. While frozen, the policy's parameters are taken
+    out of autograd (``requires_grad=False``), so PPO's gradient clipping measures the value head's
+    gradients alone and the value head's steps are exactly those of a value-only loss.
+
     :param n_steps: env steps of pre-heating (the report: 600)
     :param noise_scale: factor on the exploration noise while pre-heating (the residual recipe: 5)
     :param stop_on_plateau: also stop when the critic loss plateaus
@@ -77,6 +85,7 @@ class PreheatCallback(BaseCallback):
         self.end_step: int | None = None  # last pre-heated env step
         self._noise_scaled = False
         self._hooks: list[RemovableHandle] = []
+        self._frozen: list[th.nn.Parameter] = []
         self._losses: deque[float] = deque(maxlen=2 * plateau_window)
         self._original_scale: dict[int, np.ndarray] = {}
 
@@ -111,9 +120,14 @@ class PreheatCallback(BaseCallback):
             self.active = False
             return
         is_active = lambda: self.active  # noqa: E731
-        self._hooks.append(drop_gradients_before_step(actor_optimizer(model), actor_parameters(model), is_active))
-        if isinstance(model, SAC) and model.ent_coef_optimizer is not None:
-            assert model.log_ent_coef is not None
+        if isinstance(model, OffPolicyAlgorithm):
+            self._hooks.append(drop_gradients_before_step(actor_optimizer(model), actor_parameters(model), is_active))
+        else:
+            # outside autograd, so PPO's gradient clipping sees the value head's gradients only
+            self._frozen = actor_parameters(model)
+            for parameter in self._frozen:
+                parameter.requires_grad_(False)
+        if isinstance(model, SAC) and model.ent_coef_optimizer is not None and model.log_ent_coef is not None:
             self._hooks.append(drop_gradients_before_step(model.ent_coef_optimizer, [model.log_ent_coef], is_active))
         self.active = True
         self.end_step = None
@@ -123,11 +137,17 @@ class PreheatCallback(BaseCallback):
         if self.verbose:
             print(f"pre-heating the critic for {self.n_steps} env steps, actor frozen, noise x{self.noise_scale}")
 
-    def _release(self) -> None:
-        self.active = False
+    def _unfreeze(self) -> None:
         for hook in self._hooks:
             hook.remove()
         self._hooks.clear()
+        for parameter in self._frozen:
+            parameter.requires_grad_(True)
+        self._frozen = []
+
+    def _release(self) -> None:
+        self.active = False
+        self._unfreeze()
         self.logger.record("preheat/active", 0)
         self.logger.record("preheat/end_step", self.end_step)
         if self.verbose:
@@ -155,14 +175,27 @@ class PreheatCallback(BaseCallback):
 
     def _on_step(self) -> bool:
         # the action of the next env step is sampled after this: normal noise from step n_steps + 1
-        if self.num_timesteps >= self._last_step():
+        # (on-policy models keep one noise level per rollout: restored at the next rollout start)
+        if self.num_timesteps >= self._last_step() and isinstance(self.model, OffPolicyAlgorithm):
             self._restore_noise()
         return True
+
+    def _on_rollout_start(self) -> None:
+        # on-policy: pre-heating ends at the first rollout boundary at or after n_steps, so each
+        # rollout is collected and trained on with one noise level and one frozen/free state
+        if self.active and not isinstance(self.model, OffPolicyAlgorithm) and self.num_timesteps >= self._last_step():
+            self.end_step = self.num_timesteps
+            self._restore_noise()
+            self._release()
 
     def _on_rollout_end(self) -> None:
         # the gradient steps right after this call see `self.active`: those after env steps
         # 1..n_steps are critic-only, the actor's first update follows env step n_steps + 1
         if not self.active:
+            return
+        if not isinstance(self.model, OffPolicyAlgorithm):
+            if self.end_step is None and self.stop_on_plateau and self._plateaued():
+                self.end_step = self.num_timesteps  # released at the next rollout start
             return
         if self.num_timesteps > self._last_step():
             self.end_step = self._last_step()
@@ -173,6 +206,4 @@ class PreheatCallback(BaseCallback):
 
     def _on_training_end(self) -> None:
         # rl_zoo3 may call this twice on the first listed callback: idempotent
-        for hook in self._hooks:
-            hook.remove()
-        self._hooks.clear()
+        self._unfreeze()

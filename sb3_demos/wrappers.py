@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
-from typing import Any, SupportsFloat
+import dataclasses
+from typing import Any, SupportsFloat, cast
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from stable_baselines3.common.vec_env import VecEnv
+
+from sb3_demos.demos import DemoDataset
 from sb3_demos.experts import Predictor, load_expert
 
 
@@ -31,6 +35,12 @@ class ResidualActionWrapper(gym.Wrapper):
 
     Out-of-range agent actions are clipped to [-1, 1] by design, and the sum to the env's bounds;
     non-finite ones raise ``ValueError``.
+
+    Demonstrations hold absolute actions; on this wrapper they become residual actions
+    ``a_res = clip((a - base(s)) / residual_scale, -1, 1)`` (:meth:`residual_actions`, applied by
+    :func:`demos_for_env` wherever demonstrations meet a wrapped env: the demo buffer through
+    :class:`sb3_demos.callbacks.DemoBufferCallback`, behaviour cloning, the BC term). Demo actions
+    further than ``residual_scale`` from the base's are clipped there, and counted.
 
     :param env: the env to wrap (Box action space)
     :param base: ``"ik"``, ``"module:attr"``, a model path, or an object with ``predict``
@@ -57,14 +67,27 @@ class ResidualActionWrapper(gym.Wrapper):
         self._high = action_space.high.astype(np.float64)
         self.action_space = spaces.Box(-1.0, 1.0, shape=action_space.shape, dtype=np.float32)
         if observe_base_action:
-            obs_space = env.observation_space
-            assert isinstance(obs_space, spaces.Box)
+            obs_space = cast(spaces.Box, env.observation_space)  # checked above
             self.observation_space = spaces.Box(
                 np.concatenate((obs_space.low.ravel(), action_space.low)).astype(np.float32),
                 np.concatenate((obs_space.high.ravel(), action_space.high)).astype(np.float32),
                 dtype=np.float32,
             )
         self._base_action = np.zeros(action_space.shape)
+
+    def residual_actions(self, observations: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, int]:
+        """Absolute (env) actions expressed as this wrapper's residual actions.
+
+        :param observations: raw observations, batched (the base acts on them)
+        :param actions: the absolute actions taken there, in env units
+        :return: the residual actions ``clip((a - base(s)) / residual_scale, -1, 1)`` as float32,
+            and the number of transitions where clipping changed the result
+        """
+        base_actions = np.asarray(self.base.predict(observations, deterministic=True)[0], dtype=np.float64)
+        residual = (np.asarray(actions, dtype=np.float64) - base_actions.reshape(np.shape(actions))) / self.residual_scale
+        clipped = np.abs(residual) > 1.0
+        n_clipped = int(clipped.reshape(len(residual), -1).any(axis=1).sum())
+        return np.clip(residual, -1.0, 1.0).astype(np.float32), n_clipped
 
     def _observe(self, observation: Any) -> Any:
         self._last_obs = observation
@@ -90,3 +113,36 @@ class ResidualActionWrapper(gym.Wrapper):
         info["base_action"] = base_action
         info["residual_action"] = residual
         return self._observe(observation), reward, terminated, truncated, info
+
+
+def demos_for_env(dataset: DemoDataset, env: VecEnv | None, verbose: int = 1) -> DemoDataset:
+    """The demonstrations as the agent of ``env`` acts: residual actions on a :class:`ResidualActionWrapper` env.
+
+    Unchanged when ``env`` is ``None``, is not wrapped, or the dataset already holds residual
+    actions (its metadata has ``residual``). Otherwise a copy whose actions are converted by the
+    wrapper of the first sub-env (every sub-env has the same base), with ``residual`` metadata:
+    the base, the scale and the number of clipped transitions. ``observe_base_action`` wrappers
+    change the observation too: demonstrations cannot be converted for them (``ValueError``).
+
+    :param dataset: demonstrations in env units
+    :param env: the training env (a ``VecEnv``, possibly normalised)
+    :param verbose: 1 prints how many transitions were clipped
+    :return: the dataset to use
+    """
+    if env is None or "residual" in dataset.metadata or not env.env_is_wrapped(ResidualActionWrapper)[0]:
+        return dataset
+    if env.get_attr("observe_base_action", [0])[0]:
+        raise ValueError(
+            "demonstrations cannot be used on a ResidualActionWrapper with observe_base_action=True (the observation changes)"
+        )
+    if not isinstance(dataset.observations, np.ndarray):
+        raise TypeError("residual demonstrations need Box observations (ResidualActionWrapper's base acts on arrays)")
+    actions, n_clipped = env.env_method("residual_actions", dataset.observations, dataset.actions, indices=[0])[0]
+    base, scale = env.get_attr("base_spec", [0])[0], env.get_attr("residual_scale", [0])[0]
+    if verbose:
+        print(
+            f"demonstrations converted to residual actions of base {base!r} (scale {scale}): "
+            f"{n_clipped} of {len(dataset)} transitions clipped to the residual range"
+        )
+    metadata = {**dataset.metadata, "residual": {"base": base, "residual_scale": scale, "n_clipped": n_clipped}}
+    return dataclasses.replace(dataset, actions=actions, metadata=metadata)

@@ -208,3 +208,75 @@ def test_actor_learning_rate_warmup() -> None:
     assert rates[0][1] == 0.0 and rates[-1][1] == pytest.approx(1e-4)
     with pytest.raises(ValueError, match="warmup_steps"):
         ActorLearningRateCallback(1e-4, warmup_steps=-1)
+
+
+def test_ppo_preheat_clips_value_gradients_only_and_keeps_one_noise_per_rollout(monkeypatch: pytest.MonkeyPatch) -> None:
+    model = PPO(
+        NoiseBaseActorCriticPolicy, gym.make(ENV_ID), seed=0, n_steps=64, batch_size=32, n_epochs=2,
+        max_grad_norm=0.5, policy_kwargs={"noise_base": 0.2, **SMALL},
+    )  # fmt: skip
+    actor = actor_parameters(model)
+    clipped_with_actor_gradients: list[bool] = []
+    noise_at_train: list[float] = []
+    clip = th.nn.utils.clip_grad_norm_
+
+    def spy_clip(parameters, max_norm, *args, **kwargs):  # type: ignore[no-untyped-def]
+        parameters = list(parameters)
+        clipped_with_actor_gradients.append(any(p.grad is not None for p in actor))
+        return clip(parameters, max_norm, *args, **kwargs)
+
+    monkeypatch.setattr(th.nn.utils, "clip_grad_norm_", spy_clip)
+    train = model.train
+
+    def spy_train() -> None:
+        noise_at_train.append(model.policy.noise_base)
+        train()
+
+    monkeypatch.setattr(model, "train", spy_train)
+    rollout_noise: list[set[float]] = []
+
+    class Spy(PreheatCallback):
+        def _on_rollout_start(self) -> None:
+            super()._on_rollout_start()
+            rollout_noise.append(set())
+
+        def _on_step(self) -> bool:
+            rollout_noise[-1].add(self.model.policy.noise_base)
+            return super()._on_step()
+
+    preheat = Spy(n_steps=100, noise_scale=2.0)  # 100 is not a rollout boundary: pre-heats 128 steps
+    model.learn(256, callback=preheat)
+    n_updates_per_train = 2 * 64 // 32
+    assert clipped_with_actor_gradients[: 2 * n_updates_per_train] == [False] * (2 * n_updates_per_train)
+    assert all(clipped_with_actor_gradients[2 * n_updates_per_train :])  # released: the actor trains
+    assert [sorted(noise) for noise in rollout_noise] == [[0.4], [0.4], [0.2], [0.2]]
+    assert noise_at_train == pytest.approx([0.4, 0.4, 0.2, 0.2])  # each rollout trained with its own noise
+    assert preheat.end_step == 128 and all(p.requires_grad for p in actor)
+
+
+def test_bc_errors_name_the_problem(demos: DemoDataset, monkeypatch: pytest.MonkeyPatch) -> None:
+    model = make(TD3)
+    two_episodes = DemoDataset(**{**demos.__dict__, **_first_episodes(demos, 2)})
+    with pytest.raises(ValueError, match=r"no training transitions: validation_fraction=0\.9 holds out all 2 episodes"):
+        behaviour_clone(model, two_episodes, validation_fraction=0.9, progress_bar=False)
+    before = _snapshot(actor_parameters(model))
+    mse = th.nn.functional.mse_loss
+    monkeypatch.setattr(th.nn.functional, "mse_loss", lambda a, b: mse(a, b) * float("nan"))
+    with pytest.raises(ValueError, match="behaviour cloning diverged: training loss nan in epoch 0"):
+        behaviour_clone(model, demos, progress_bar=False)
+    monkeypatch.undo()
+    assert all(th.equal(a, b) for a, b in zip(before, actor_parameters(model), strict=True))
+    from sb3_demos.collection import collect_demos as collect
+
+    goal = collect("ReacherPenaltyGoal-v0", n_episodes=1, progress_bar=False, verbose=0)
+    with pytest.raises(ValueError, match="Dict observations, the env has Box"):
+        behaviour_clone(model, goal, progress_bar=False)
+
+
+def _first_episodes(demos: DemoDataset, n: int) -> dict:
+    rows = demos.episode_ids < n
+    return {
+        "observations": demos.observations[rows],  # type: ignore[index]
+        "next_observations": demos.next_observations[rows],  # type: ignore[index]
+        **{name: getattr(demos, name)[rows] for name in ("actions", "rewards", "terminated", "truncated", "episode_ids")},
+    }

@@ -274,3 +274,21 @@ def test_callback_logs_ratio_and_checks_env_id(tmp_path: Path) -> None:
         other.learn(10, callback=DemoBufferCallback())
     with pytest.raises(TypeError, match="DemoReplayBuffer"):
         TD3("MlpPolicy", gym.make("ReacherPenaltySparse-v0")).learn(10, callback=DemoBufferCallback())
+
+
+def test_callback_refuses_algorithm_n_steps_or_gamma_the_buffer_ignores(tmp_path: Path) -> None:
+    from sb3_demos.collection import collect_demos
+
+    path = collect_demos("ReacherPenaltySparse-v0", n_episodes=1, progress_bar=False, verbose=0).save(tmp_path / "d.npz")
+    env = gym.make("ReacherPenaltySparse-v0")
+
+    def model(n_steps: int, buffer_kwargs: dict) -> TD3:
+        kwargs = {"demos": str(path), **buffer_kwargs}
+        return TD3("MlpPolicy", env, n_steps=n_steps, gamma=0.9, learning_starts=0, batch_size=8,
+                   replay_buffer_class=DemoReplayBuffer, replay_buffer_kwargs=kwargs)  # fmt: skip
+
+    with pytest.raises(ValueError, match=r"the algorithm has n_steps=3 but its DemoReplayBuffer n_steps=1"):
+        model(3, {}).learn(2, callback=DemoBufferCallback())
+    with pytest.raises(ValueError, match=r"the algorithm has gamma=0\.9 but its DemoReplayBuffer gamma=0\.99"):
+        model(1, {"n_steps": 3, "gamma": 0.99}).learn(2, callback=DemoBufferCallback())
+    model(3, {"n_steps": 3, "gamma": 0.9}).learn(2, callback=DemoBufferCallback())  # consistent: trains

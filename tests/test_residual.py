@@ -4,6 +4,7 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import torch as th
 import pytest
 from stable_baselines3 import DDPG, PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
@@ -119,3 +120,51 @@ def test_bad_inputs() -> None:
         ResidualActionWrapper(gym.make("CartPole-v1"))
     with pytest.raises(ValueError, match="unknown expert"):
         ResidualActionWrapper(gym.make(ENV_ID), base="nonsense")
+
+
+def test_demos_on_a_residual_env_become_residual_actions(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from sb3_demos.bc import BCRegularizerCallback, behaviour_clone
+    from sb3_demos.buffers import DemoReplayBuffer
+    from sb3_demos.callbacks import DemoBufferCallback
+    from sb3_demos.collection import collect_demos
+    from sb3_demos.wrappers import demos_for_env
+
+    dataset = collect_demos(ENV_ID, n_episodes=3, noise_std=0.3, seed=0, progress_bar=False, verbose=0)
+    path = dataset.save(tmp_path / "demos.npz")
+    wrapper_kwargs = {"base": "ik", "residual_scale": 0.2}
+    venv = make_vec_env(ENV_ID, n_envs=1, wrapper_class=ResidualActionWrapper, wrapper_kwargs=wrapper_kwargs)
+    converted = demos_for_env(dataset, venv, verbose=0)
+    ik = IKExpert(gym.make(ENV_ID))
+    expected = (dataset.actions - ik.predict(dataset.observations)[0]) / 0.2
+    np.testing.assert_allclose(converted.actions, np.clip(expected, -1, 1), atol=1e-6)
+    n_clipped = int((np.abs(expected) > 1).any(axis=1).sum())
+    assert converted.metadata["residual"] == {"base": "ik", "residual_scale": 0.2, "n_clipped": n_clipped} and n_clipped > 0
+    assert demos_for_env(converted, venv) is converted  # already residual: unchanged
+    assert demos_for_env(dataset, make_vec_env(ENV_ID, n_envs=1)) is dataset  # plain env: unchanged
+
+    def model() -> TD3:
+        return TD3(
+            ResidualTD3Policy, make_vec_env(ENV_ID, wrapper_class=ResidualActionWrapper, wrapper_kwargs=wrapper_kwargs),
+            learning_starts=0, batch_size=16, replay_buffer_class=DemoReplayBuffer,
+            replay_buffer_kwargs={"demos": str(path)}, policy_kwargs={"net_arch": [32]},
+        )  # fmt: skip
+
+    with pytest.raises(ValueError, match="wrapped in ResidualActionWrapper, but the demonstrations hold absolute actions"):
+        model().learn(5)  # the buffer alone cannot convert: refused
+    converting = model()
+    converting.learn(5, callback=[DemoBufferCallback(), BCRegularizerCallback(str(path), batch_size=8)])
+    buffer = converting.replay_buffer
+    np.testing.assert_allclose(buffer.demo_part("actions"), converted.actions, atol=1e-6)  # type: ignore[attr-defined]
+    targets: list[np.ndarray] = []
+    mse = th.nn.functional.mse_loss
+
+    def spy(prediction: th.Tensor, target: th.Tensor) -> th.Tensor:
+        targets.append(target.detach().numpy().copy())
+        return mse(prediction, target)
+
+    monkeypatch.setattr(th.nn.functional, "mse_loss", spy)
+    behaviour_clone(model(), str(path), n_epochs=1, validation_fraction=0.0, progress_bar=False, verbose=0)  # converts too
+    fitted = np.concatenate(targets)
+    np.testing.assert_allclose(np.sort(fitted, axis=0), np.sort(converted.actions, axis=0), atol=1e-6)
