@@ -2,13 +2,17 @@
 
 Every run is a subprocess ``python -m rl_zoo3.train ... --gym-packages sb3_demos_envs`` with a
 YAML from ``hyperparams/``, in one shared working directory (so demonstrations are collected
-once per recipe and cached). A run whose ``evaluations.npz`` exists is skipped.
+once per recipe and cached). A run counts as finished only when rl_zoo3 saved its final model,
+which it does after ``n_timesteps`` steps (``evaluations.npz`` is rewritten at every evaluation,
+so it also exists for a run killed half-way): finished runs are skipped, the folders of
+unfinished ones are deleted and the runs started again.
 """
 
 from __future__ import annotations
 
 import copy
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -45,6 +49,10 @@ class Run:
 
     def run_dir(self, root: Path) -> Path:
         return self.log_folder(root) / self.algo / f"{self.env_id}_1"
+
+    def finished(self, root: Path) -> bool:
+        """rl_zoo3 saves ``{env_id}.zip`` once ``learn`` returned, i.e. after ``n_timesteps`` steps."""
+        return (self.run_dir(root) / f"{self.env_id}.zip").is_file()
 
     def command(self, root: Path, eval_freq: int) -> list[str]:
         return [
@@ -97,7 +105,9 @@ def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2) -> str
     """Run what is missing; return a note on how many runs ran now and their wall time."""
     root.mkdir(parents=True, exist_ok=True)
     prepare_demos(root, runs)
-    todo = [r for r in runs if not (r.run_dir(root) / "evaluations.npz").exists()]
+    todo = [r for r in runs if not r.finished(root)]
+    for run in todo:  # a killed run's partial folder: rl_zoo3 would number the rerun _2
+        shutil.rmtree(run.log_folder(root), ignore_errors=True)
     print(f"{len(runs) - len(todo)} of {len(runs)} runs already done; running {len(todo)} on {n_jobs} workers")
     env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "SDL_VIDEODRIVER": "dummy"}
     start = time.perf_counter()
@@ -144,18 +154,15 @@ def training_episodes(run: Run, root: Path) -> dict[str, np.ndarray]:
     ``timesteps`` is the env step at which each episode ended; ``distance``, ``is_success`` and
     ``penalty_steps`` are the env's ``info`` at that step (the run must log them).
     """
-    path = run.run_dir(root) / "0.monitor.csv"
-    import csv
+    from stable_baselines3.common.monitor import load_results
 
-    with path.open() as file:
-        file.readline()  # Monitor's JSON header
-        rows = list(csv.DictReader(file))
-    missing = {"distance", "is_success", "penalty_steps"} - set(rows[0] if rows else ())
+    frame = load_results(str(run.run_dir(root)))  # every *monitor.csv of the run, sorted by time
+    missing = {"distance", "is_success", "penalty_steps"} - set(frame.columns)
     if missing:
-        raise ValueError(f"{path} has no {sorted(missing)} columns: run with monitor_kwargs info_keywords")
+        raise ValueError(f"{run.run_dir(root)} has no {sorted(missing)} columns: run with monitor_kwargs info_keywords")
 
-    def column(name: str) -> np.ndarray:  # Monitor writes booleans as True/False
-        return np.array([float({"True": 1.0, "False": 0.0}.get(row[name], row[name])) for row in rows])
+    def column(name: str) -> np.ndarray:
+        return frame[name].astype(float).to_numpy()
 
     return {
         "timesteps": np.cumsum(column("l")).astype(int),

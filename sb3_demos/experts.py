@@ -5,25 +5,29 @@ A specification is one of
 * ``"ik"``: the env's inverse-kinematics expert (:class:`sb3_demos_envs.IKExpert`);
 * ``"module:attr"``: an object with ``predict``, or a class / factory called with the env that
   returns one (``attr`` may be dotted);
-* a path to a saved SB3 model (``.zip``); the algorithm is read from the file, and a
-  ``vecnormalize.pkl`` saved beside it by rl_zoo3 is applied to the observations first;
+* a path to a saved SB3 model (``.zip``), optionally prefixed with its rl_zoo3 algorithm name
+  (``"tqc:logs/tqc/FetchPush-v4_1/FetchPush-v4.zip"``). Without the prefix the algorithm is the
+  one rl_zoo3 recorded beside the file (``<run>/<env>/args.yml``), else the one whose package
+  defines the saved policy class (``sb3_contrib.tqc.policies`` -> TQC; any algorithm rl_zoo3
+  knows, so TQC and CrossQ files work), else an error asks for the prefix. A
+  ``vecnormalize.pkl`` rl_zoo3 saved beside it is loaded with ``VecNormalize.load`` and applied
+  to the observations first;
 * any object that already has ``predict`` (returned unchanged).
 """
 
 from __future__ import annotations
 
 import importlib
-import pickle
 from pathlib import Path
 from typing import Any, Protocol
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3 import PPO, SAC, TD3
+import yaml
+from rl_zoo3 import ALGOS
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.save_util import load_from_zip_file
-from stable_baselines3.common.vec_env import VecNormalize
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 
 class Predictor(Protocol):
@@ -50,32 +54,41 @@ class ModelExpert:
             vec_normalize.training = False
 
     @staticmethod
-    def algorithm_class(path: Path) -> type[BaseAlgorithm]:
-        """The class able to load the model: TD3 also loads DDPG files (same policy), PPO loads A2C."""
-        data, _, _ = load_from_zip_file(path, load_data=True, print_system_info=False)
-        if data is None or "policy_class" not in data:
-            raise ValueError(f"{path} is not a saved SB3 model (no policy class inside)")
-        policy_class = data["policy_class"]
-        module = getattr(policy_class, "__module__", "")
-        if ".sac." in module:
-            return SAC
-        if ".td3." in module:
-            return TD3
-        if isinstance(policy_class, type) and issubclass(policy_class, ActorCriticPolicy):
-            return PPO
-        raise ValueError(f"cannot tell the algorithm of {path} from its policy class {policy_class}")
+    def algorithm_class(path: Path, algo: str | None = None) -> type[BaseAlgorithm]:
+        """The class that loads the model file (see the module docstring for the order of the clues).
+
+        :param path: the ``.zip`` file
+        :param algo: an rl_zoo3 algorithm name, if known
+        :return: the algorithm class
+        """
+        if algo is None:
+            algo = _recorded_algo(path) or _policy_algo(path)
+        if algo is None:
+            raise ValueError(f"cannot tell the algorithm of {path}: name it as '<algo>:{path}' (one of {', '.join(ALGOS)})")
+        if algo not in ALGOS:
+            raise ValueError(f"unknown algorithm {algo!r} for {path}; rl_zoo3 knows {', '.join(ALGOS)}")
+        return ALGOS[algo]
 
     @classmethod
-    def load(cls, path: str | Path, device: str = "cpu") -> ModelExpert:
+    def load(cls, path: str | Path, env: gym.Env | None = None, algo: str | None = None, device: str = "cpu") -> ModelExpert:
+        """Load a saved model and the ``VecNormalize`` statistics rl_zoo3 saved beside it.
+
+        :param path: the ``.zip`` file
+        :param env: an env with the model's spaces, needed to load ``VecNormalize`` statistics
+        :param algo: the rl_zoo3 algorithm name (default: found as the module docstring says)
+        :param device: PyTorch device
+        :return: the expert
+        """
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"no saved model at {path}")
-        model = cls.algorithm_class(path).load(path, device=device)
+        model = cls.algorithm_class(path, algo).load(path, device=device)
         vec_normalize = None
         for candidate in (path.parent / "vecnormalize.pkl", path.with_suffix("") / "vecnormalize.pkl"):
             if candidate.is_file():
-                with candidate.open("rb") as file:
-                    vec_normalize = pickle.load(file)
+                if env is None:
+                    raise ValueError(f"{candidate} holds the model's observation statistics: pass `env` to load them")
+                vec_normalize = VecNormalize.load(str(candidate), DummyVecEnv([lambda: env]))
                 break
         return cls(model, vec_normalize)
 
@@ -102,8 +115,11 @@ def load_expert(spec: Any, env: gym.Env) -> Predictor:
         from sb3_demos_envs import IKExpert
 
         return IKExpert(env)
+    prefix, _, rest = text.partition(":")
+    if prefix in ALGOS and rest:
+        return ModelExpert.load(rest, env=env, algo=prefix)
     if text.endswith(".zip") or Path(text).is_file():
-        return ModelExpert.load(text)
+        return ModelExpert.load(text, env=env)
     if ":" in text:
         module_name, attr = text.split(":", 1)
         try:
@@ -118,3 +134,43 @@ def load_expert(spec: Any, env: gym.Env) -> Predictor:
             raise TypeError(f"expert {text!r} resolved to {type(obj).__name__}, which has no `predict`")
         return obj
     raise ValueError(f"unknown expert {text!r}: use 'ik', 'module:attr' or the path of a saved model (.zip)")
+
+
+class _RlZooArgsLoader(yaml.SafeLoader):
+    """Reads rl_zoo3's ``args.yml`` (an ``OrderedDict`` dump) without unsafe YAML tags."""
+
+
+_RlZooArgsLoader.add_constructor(
+    "tag:yaml.org,2002:python/object/apply:collections.OrderedDict",
+    lambda loader, node: dict(loader.construct_sequence(node.value[0], deep=True)),  # type: ignore[attr-defined]
+)
+
+
+def _recorded_algo(path: Path) -> str | None:
+    """The ``algo`` of the rl_zoo3 run the file belongs to (``<run>/<env>.zip`` or ``<run>/best_model.zip``)."""
+    candidates = [path.with_suffix("") / "args.yml", *sorted(path.parent.glob("*/args.yml"))]
+    for candidate in candidates:
+        if candidate.is_file():
+            try:
+                args = yaml.load(candidate.read_text(), Loader=_RlZooArgsLoader)
+            except yaml.YAMLError:
+                return None
+            algo = args.get("algo") if isinstance(args, dict) else None
+            return str(algo) if algo is not None else None
+    return None
+
+
+def _policy_algo(path: Path) -> str | None:
+    """The rl_zoo3 name of the algorithm whose package defines the saved policy class (or a base of it)."""
+    data, _, _ = load_from_zip_file(path, load_data=True, print_system_info=False)
+    if data is None or "policy_class" not in data:
+        raise ValueError(f"{path} is not a saved SB3 model (no policy class inside)")
+    policy_class = data["policy_class"]
+    for klass in getattr(policy_class, "__mro__", (policy_class,)):
+        parts = getattr(klass, "__module__", "").split(".")
+        for name in parts:
+            if name in ALGOS and name != "ddpg":  # DDPG files hold TD3 policies; TD3 loads them
+                return name
+        if parts[:3] == ["stable_baselines3", "common", "policies"] and klass.__name__ == "ActorCriticPolicy":
+            return "ppo"  # PPO and A2C share the policy; PPO's predict serves both
+    return None

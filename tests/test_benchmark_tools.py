@@ -61,6 +61,21 @@ def test_training_episodes_read_a_real_monitor_file(tmp_path: Path) -> None:
     np.testing.assert_array_equal(episodes["penalty_steps"], [i["penalty_steps"] for i in finals])
 
 
+def test_resume_reruns_a_run_killed_after_its_first_evaluation(tmp_path: Path) -> None:
+    from zoo_runs import run_all
+
+    run = Run("td3", "ReacherPenaltySparse-v0", "td3.yml", 0, 60, "resume")
+    partial = run.run_dir(tmp_path)
+    partial.mkdir(parents=True)
+    np.savez(partial / "evaluations.npz", timesteps=np.array([30]), results=np.zeros((1, 1)))  # killed after one eval
+    assert not run.finished(tmp_path)
+    note = run_all([run], tmp_path, eval_freq=30, n_jobs=1)
+    assert note.startswith("1 runs in") and run.finished(tmp_path)
+    assert np.load(partial / "evaluations.npz")["timesteps"].tolist() == [30, 60]  # the rerun, in the same folder
+    assert not (partial.parent / "ReacherPenaltySparse-v0_2").exists()
+    assert run_all([run], tmp_path, eval_freq=30, n_jobs=1).startswith("0 runs in")  # finished: skipped
+
+
 def test_training_episodes_need_the_info_keywords(tmp_path: Path) -> None:
     run = Run("td3", "ReacherPenaltySparse-v0", "td3.yml", 0, 100, "x")
     run.run_dir(tmp_path).mkdir(parents=True)

@@ -215,3 +215,41 @@ def test_cli_collect(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None
         cli_main(["collect", "--env", "ReacherPenaltySparse-v0", "--output", str(tmp_path / "x.txt")])
     with pytest.raises(SystemExit):
         cli_main(["collect", "--env", "ReacherPenaltySparse-v0", "--env-kwargs", "[1]", "--output", str(output)])
+
+
+def test_model_experts_of_any_rl_zoo3_algorithm(tmp_path: Path) -> None:
+    from sb3_contrib import TQC
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    env = gym.make("ReacherPenaltySparse-v0")
+    obs, _ = env.reset(seed=0)
+    tqc = TQC("MlpPolicy", env, seed=0, policy_kwargs={"net_arch": [16], "n_critics": 2})
+    tqc.save(tmp_path / "tqc.zip")
+    expert = load_expert(str(tmp_path / "tqc.zip"), env)  # found from the policy's package
+    assert isinstance(expert, ModelExpert) and isinstance(expert.model, TQC)
+    np.testing.assert_array_equal(expert.predict(obs)[0], tqc.predict(obs, deterministic=True)[0])
+    assert isinstance(load_expert(f"tqc:{tmp_path / 'tqc.zip'}", env).model, TQC)  # type: ignore[attr-defined]
+    with pytest.raises(ValueError, match="unknown algorithm 'nope'"):
+        ModelExpert.load(tmp_path / "tqc.zip", env, algo="nope")
+
+    # an rl_zoo3 run folder: <run>/<env>.zip, <run>/<env>/args.yml and vecnormalize.pkl
+    run = tmp_path / "logs" / "td3" / "ReacherPenaltySparse-v0_1"
+    (run / "ReacherPenaltySparse-v0").mkdir(parents=True)
+    venv = VecNormalize(DummyVecEnv([lambda: gym.make("ReacherPenaltySparse-v0")]))
+    venv.obs_rms.mean[:] = 3.0
+    venv.save(str(run / "ReacherPenaltySparse-v0" / "vecnormalize.pkl"))
+    td3 = TD3("MlpPolicy", venv, seed=0)
+    td3.save(run / "ReacherPenaltySparse-v0.zip")
+    (run / "ReacherPenaltySparse-v0" / "args.yml").write_text(
+        "!!python/object/apply:collections.OrderedDict\n- - - algo\n    - td3\n  - - env\n    - ReacherPenaltySparse-v0\n"
+    )  # the shape rl_zoo3 writes (yaml.dump of an OrderedDict)
+    loaded = load_expert(str(run / "ReacherPenaltySparse-v0.zip"), env)
+    assert isinstance(loaded, ModelExpert) and loaded.vec_normalize is not None
+    np.testing.assert_array_equal(loaded.vec_normalize.obs_rms.mean, np.full(16, 3.0))
+    normalized = venv.normalize_obs(obs)
+    np.testing.assert_array_equal(loaded.predict(obs)[0], td3.predict(normalized, deterministic=True)[0])
+    assert ModelExpert.algorithm_class(run / "ReacherPenaltySparse-v0.zip") is TD3
+    (run / "ReacherPenaltySparse-v0" / "args.yml").write_text("algo: ddpg\n")  # what rl_zoo3 recorded wins
+    assert ModelExpert.algorithm_class(run / "ReacherPenaltySparse-v0.zip").__name__ == "DDPG"
+    with pytest.raises(ValueError, match="pass `env` to load them"):
+        ModelExpert.load(run / "ReacherPenaltySparse-v0.zip")
