@@ -15,6 +15,7 @@ expert's deterministic success is 100% on both (benchmarks/expert_quality.py).
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -26,8 +27,8 @@ import sb3_demos_envs  # noqa: F401
 from sb3_demos.bc import behaviour_clone
 from sb3_demos.collection import collect_demos
 
-ALGOS: dict[str, type[BaseAlgorithm]] = {"ddpg": DDPG, "td3": TD3, "sac": SAC, "ppo": PPO}
-BC = {
+ALGOS: dict[str, Any] = {"ddpg": DDPG, "td3": TD3, "sac": SAC, "ppo": PPO}
+BC: dict[int, dict[str, Any]] = {
     1000: {"n_epochs": 50, "batch_size": 512, "patience": 5, "progress_bar": False, "verbose": 0},
     50: {"progress_bar": False, "verbose": 0},
 }

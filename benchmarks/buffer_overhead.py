@@ -42,15 +42,15 @@ def main() -> None:
         "|---|---|---|---|---|",
     ]
     for n_online, n_steps in ((10_000, 1), (100_000, 1), (100_000, 3)):
-        kwargs = {"device": "cpu"}
-        sb3 = ReplayBuffer(100_000, env.observation_space, env.action_space, **kwargs)  # type: ignore[arg-type]
+        sb3 = ReplayBuffer(100_000, env.observation_space, env.action_space, device="cpu")
         ours = DemoReplayBuffer(
-            100_000, env.observation_space, env.action_space, demos=demos, n_steps=n_steps, gamma=0.99, **kwargs
-        )  # type: ignore[arg-type]
+            100_000, env.observation_space, env.action_space, device="cpu", demos=demos, n_steps=n_steps, gamma=0.99
+        )
         if n_steps > 1:
             from stable_baselines3.common.buffers import NStepReplayBuffer
 
-            sb3 = NStepReplayBuffer(100_000, env.observation_space, env.action_space, n_steps=n_steps, gamma=0.99, **kwargs)
+            spaces = (env.observation_space, env.action_space)
+            sb3 = NStepReplayBuffer(100_000, *spaces, n_steps=n_steps, gamma=0.99, device="cpu")
         fill(sb3, n_online, np.random.default_rng(0))
         fill(ours, n_online, np.random.default_rng(0))
         times: dict[str, list[float]] = {"sb3": [], "ours": []}

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -19,7 +20,7 @@ from report import machine, write_section
 from sb3_demos_envs import IKExpert
 
 
-def steps_per_second(env_id: str, n_steps: int, **kwargs: object) -> float:
+def steps_per_second(env_id: str, n_steps: int, **kwargs: Any) -> float:
     env = gym.make(env_id, **kwargs)
     env.reset(seed=0)
     env.action_space.seed(0)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -18,7 +19,7 @@ from report import machine, write_section
 import sb3_demos_envs
 from sb3_demos_envs import IKExpert
 
-VARIANTS = [(env_id, {}) for env_id in sb3_demos_envs.ENV_IDS] + [
+VARIANTS: list[tuple[str, dict[str, Any]]] = [(env_id, {}) for env_id in sb3_demos_envs.ENV_IDS] + [
     ("ReacherPenaltyRandomSparse-v0", {"link_lengths": (200.0, 140.0)}),
     ("ReacherPenaltyRandomSparse-v0", {"link_lengths": (200.0, 140.0, 100.0, 80.0, 60.0)}),
 ]

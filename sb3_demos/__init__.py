@@ -1,3 +1,50 @@
-"""Learning from demonstrations for Stable-Baselines3."""
+"""Learning from demonstrations for Stable-Baselines3.
+
+The public API, importable from the package itself (``from sb3_demos import DemoReplayBuffer``).
+YAML files name classes by their defining module (``sb3_demos.buffers.DemoReplayBuffer``),
+which works the same.
+"""
 
 __version__ = "0.1.0"
+
+from sb3_demos.bc import BCCallback, BCRegularizerCallback, BCResult, behaviour_clone
+from sb3_demos.buffers import DemoReplayBuffer
+from sb3_demos.callbacks import DemoBufferCallback
+from sb3_demos.collection import DemoRecipe, collect_demos, load_demos
+from sb3_demos.demos import DemoDataset
+from sb3_demos.experts import ModelExpert, load_expert
+from sb3_demos.learning_rates import ActorLearningRateCallback
+from sb3_demos.policies import (
+    NoiseBaseActorCriticPolicy,
+    ResidualActorCriticPolicy,
+    ResidualSACPolicy,
+    ResidualTD3Policy,
+)
+from sb3_demos.preheat import PreheatCallback
+from sb3_demos.wrappers import ResidualActionWrapper, demos_for_env
+from sb3_demos.zoo import make_zoo_model
+
+__all__ = [
+    "ActorLearningRateCallback",
+    "BCCallback",
+    "BCRegularizerCallback",
+    "BCResult",
+    "DemoBufferCallback",
+    "DemoDataset",
+    "DemoRecipe",
+    "DemoReplayBuffer",
+    "ModelExpert",
+    "NoiseBaseActorCriticPolicy",
+    "PreheatCallback",
+    "ResidualActionWrapper",
+    "ResidualActorCriticPolicy",
+    "ResidualSACPolicy",
+    "ResidualTD3Policy",
+    "__version__",
+    "behaviour_clone",
+    "collect_demos",
+    "demos_for_env",
+    "load_demos",
+    "load_expert",
+    "make_zoo_model",
+]

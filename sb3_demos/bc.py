@@ -209,7 +209,7 @@ class BCCallback(BaseCallback):
     :param bc_kwargs: any other argument of :func:`behaviour_clone`
     """
 
-    def __init__(self, demos: str | dict[str, Any], verbose: int = 1, **bc_kwargs: Any) -> None:
+    def __init__(self, demos: str | Path | dict[str, Any] | DemoDataset, verbose: int = 1, **bc_kwargs: Any) -> None:
         super().__init__(verbose)
         self.demos = demos
         self.bc_kwargs = bc_kwargs
@@ -242,7 +242,9 @@ class BCRegularizerCallback(BaseCallback):
     :param verbose: verbosity level
     """
 
-    def __init__(self, demos: str | dict[str, Any], alpha: float = 2.5, batch_size: int = 256, verbose: int = 0) -> None:
+    def __init__(
+        self, demos: str | Path | dict[str, Any] | DemoDataset, alpha: float = 2.5, batch_size: int = 256, verbose: int = 0
+    ) -> None:
         super().__init__(verbose)
         if isinstance(alpha, bool) or not isinstance(alpha, (int, float)) or not alpha > 0:
             raise ValueError(f"`alpha` must be a number > 0, got {alpha!r}")

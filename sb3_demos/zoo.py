@@ -20,8 +20,6 @@ from pathlib import Path
 from typing import Any
 
 from gymnasium import spaces
-from rl_zoo3 import ALGOS
-from rl_zoo3.exp_manager import ExperimentManager
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 from sb3_demos.hyperparams import get_path
@@ -75,6 +73,9 @@ def make_zoo_model(
     :param verbose: 1 prints one line saying where the hyperparameters came from
     :return: the model, with its (vectorised, possibly normalised and wrapped) env
     """
+    from rl_zoo3 import ALGOS  # imported here: rl_zoo3's experiment manager imports optuna (~1 s)
+    from rl_zoo3.exp_manager import ExperimentManager
+
     if algo not in ALGOS:
         raise ValueError(f"unknown algorithm {algo!r}; rl_zoo3 knows {', '.join(ALGOS)}")
     import_env_packages((), env_id)
