@@ -24,7 +24,7 @@ FIGURES = BENCHMARKS_MD.parent / "figures"
 WINDOW = 210
 BIN = 105
 METHOD_NAMES = {"vanilla": "vanilla", "bc": "BC + pre-heating", "residual": "residual (IK base)", "ddpgfd": "DDPGfD"}
-# SEED_NOTES.md section 4: final distance (px) at the end of training episodes, DDPG, 3 trials, 3000 steps
+# The report's reference results: final distance (px) at the end of training episodes, DDPG, 3 trials, 3000 steps
 REPORT_DISTANCE = {
     ("sparse", "residual"): "23",
     ("sparse", "bc"): "196",

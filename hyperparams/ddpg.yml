@@ -1,5 +1,5 @@
 # Vanilla DDPG on the Reacher penalty-zone envs (the report's algorithm), the baseline of the
-# demonstration methods. The report's settings (SEED_NOTES.md section 3): batch 640, gamma 0.99,
+# demonstration methods. The report's settings: batch 640, gamma 0.99,
 # tau 0.01, Gaussian noise 2 degrees (0.0667 of a 30 degree step), one gradient step per env
 # step, 3000 steps. Departures: one learning rate (1e-3) for actor and critic (a separate actor
 # rate is a method of its own, hyperparams/*_bc.yml); net_arch [256, 256] as for TD3.

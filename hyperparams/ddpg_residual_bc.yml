@@ -5,13 +5,10 @@
 #   sb3-demos bc --algo td3 --env ReacherPenaltyRandomSparse-v0 \
 #       --demos demos/ReacherPenaltyRandomSparse-v0_ik_50.npz --output models/bc_td3_ReacherPenaltyRandomSparse-v0_50.zip
 # (paths relative to the working directory). Everything else as hyperparams/ddpg_residual.yml.
-ReacherPenaltySparse-v0:
+
+ReacherPenaltySparse-v0: &ddpg-residual-bc
   n_timesteps: 10000
   policy: "sb3_demos.policies.ResidualTD3Policy"
-  env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
-        base: models/bc_td3_ReacherPenaltySparse-v0_50.zip
-        residual_scale: 0.2
   learning_rate: !!float 1e-3
   buffer_size: 100000
   batch_size: 640
@@ -23,76 +20,34 @@ ReacherPenaltySparse-v0:
   noise_type: "normal"
   noise_std: 0.0667
   policy_kwargs: "dict(net_arch=[256, 256])"
+  env_wrapper:
+    - sb3_demos.wrappers.ResidualActionWrapper:
+        base: models/bc_td3_ReacherPenaltySparse-v0_50.zip
+        residual_scale: 0.2
   callback:
     - sb3_demos.preheat.PreheatCallback:
         n_steps: 600
         noise_scale: 5.0
 
 ReacherPenalty-v0:
-  n_timesteps: 10000
-  policy: "sb3_demos.policies.ResidualTD3Policy"
+  <<: *ddpg-residual-bc
   env_wrapper:
     - sb3_demos.wrappers.ResidualActionWrapper:
         base: models/bc_td3_ReacherPenalty-v0_50.zip
         residual_scale: 0.2
-  learning_rate: !!float 1e-3
-  buffer_size: 100000
-  batch_size: 640
-  gamma: 0.99
-  tau: 0.01
-  learning_starts: 0
-  train_freq: 1
-  gradient_steps: 1
-  noise_type: "normal"
-  noise_std: 0.0667
-  policy_kwargs: "dict(net_arch=[256, 256])"
-  callback:
-    - sb3_demos.preheat.PreheatCallback:
-        n_steps: 600
-        noise_scale: 5.0
 
 ReacherPenaltyRandomSparse-v0:
+  <<: *ddpg-residual-bc
   n_timesteps: 20000
-  policy: "sb3_demos.policies.ResidualTD3Policy"
   env_wrapper:
     - sb3_demos.wrappers.ResidualActionWrapper:
         base: models/bc_td3_ReacherPenaltyRandomSparse-v0_50.zip
         residual_scale: 0.2
-  learning_rate: !!float 1e-3
-  buffer_size: 100000
-  batch_size: 640
-  gamma: 0.99
-  tau: 0.01
-  learning_starts: 0
-  train_freq: 1
-  gradient_steps: 1
-  noise_type: "normal"
-  noise_std: 0.0667
-  policy_kwargs: "dict(net_arch=[256, 256])"
-  callback:
-    - sb3_demos.preheat.PreheatCallback:
-        n_steps: 600
-        noise_scale: 5.0
 
 ReacherPenaltyRandom-v0:
+  <<: *ddpg-residual-bc
   n_timesteps: 20000
-  policy: "sb3_demos.policies.ResidualTD3Policy"
   env_wrapper:
     - sb3_demos.wrappers.ResidualActionWrapper:
         base: models/bc_td3_ReacherPenaltyRandom-v0_50.zip
         residual_scale: 0.2
-  learning_rate: !!float 1e-3
-  buffer_size: 100000
-  batch_size: 640
-  gamma: 0.99
-  tau: 0.01
-  learning_starts: 0
-  train_freq: 1
-  gradient_steps: 1
-  noise_type: "normal"
-  noise_std: 0.0667
-  policy_kwargs: "dict(net_arch=[256, 256])"
-  callback:
-    - sb3_demos.preheat.PreheatCallback:
-        n_steps: 600
-        noise_scale: 5.0

@@ -7,13 +7,10 @@
 # uniform warm-up, acts from the first step. 10 000 steps on the fixed-target ids.
 # SAC has no action noise to amplify: its pre-heating keeps its own exploration (noise_scale 1)
 # and freezes its entropy coefficient with the actor.
-ReacherPenaltySparse-v0:
+
+ReacherPenaltySparse-v0: &sac-residual
   n_timesteps: 10000
   policy: "sb3_demos.policies.ResidualSACPolicy"
-  env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
-        base: ik
-        residual_scale: 0.2
   learning_rate: !!float 1e-3
   buffer_size: 100000
   batch_size: 640
@@ -24,73 +21,22 @@ ReacherPenaltySparse-v0:
   gradient_steps: 1
   ent_coef: "auto"
   policy_kwargs: "dict(net_arch=[256, 256])"
+  env_wrapper:
+    - sb3_demos.wrappers.ResidualActionWrapper:
+        base: ik
+        residual_scale: 0.2
   callback:
     - sb3_demos.preheat.PreheatCallback:
         n_steps: 600
         noise_scale: 1.0
 
 ReacherPenalty-v0:
-  n_timesteps: 10000
-  policy: "sb3_demos.policies.ResidualSACPolicy"
-  env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
-        base: ik
-        residual_scale: 0.2
-  learning_rate: !!float 1e-3
-  buffer_size: 100000
-  batch_size: 640
-  gamma: 0.99
-  tau: 0.01
-  learning_starts: 0
-  train_freq: 1
-  gradient_steps: 1
-  ent_coef: "auto"
-  policy_kwargs: "dict(net_arch=[256, 256])"
-  callback:
-    - sb3_demos.preheat.PreheatCallback:
-        n_steps: 600
-        noise_scale: 1.0
+  <<: *sac-residual
 
 ReacherPenaltyRandomSparse-v0:
+  <<: *sac-residual
   n_timesteps: 20000
-  policy: "sb3_demos.policies.ResidualSACPolicy"
-  env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
-        base: ik
-        residual_scale: 0.2
-  learning_rate: !!float 1e-3
-  buffer_size: 100000
-  batch_size: 640
-  gamma: 0.99
-  tau: 0.01
-  learning_starts: 0
-  train_freq: 1
-  gradient_steps: 1
-  ent_coef: "auto"
-  policy_kwargs: "dict(net_arch=[256, 256])"
-  callback:
-    - sb3_demos.preheat.PreheatCallback:
-        n_steps: 600
-        noise_scale: 1.0
 
 ReacherPenaltyRandom-v0:
+  <<: *sac-residual
   n_timesteps: 20000
-  policy: "sb3_demos.policies.ResidualSACPolicy"
-  env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
-        base: ik
-        residual_scale: 0.2
-  learning_rate: !!float 1e-3
-  buffer_size: 100000
-  batch_size: 640
-  gamma: 0.99
-  tau: 0.01
-  learning_starts: 0
-  train_freq: 1
-  gradient_steps: 1
-  ent_coef: "auto"
-  policy_kwargs: "dict(net_arch=[256, 256])"
-  callback:
-    - sb3_demos.preheat.PreheatCallback:
-        n_steps: 600
-        noise_scale: 1.0

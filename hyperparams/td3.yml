@@ -1,6 +1,7 @@
 # Vanilla TD3 on the Reacher penalty-zone envs: the baseline every demonstration method is
-# compared with. Settings follow the source report's DDPG runs (SEED_NOTES.md section 3) where
-# TD3 has the same knob; departures:
+# compared with. Settings follow the source report's DDPG runs (actor lr 1e-4, critic lr 1e-3,
+# batch 640, gamma 0.99, tau 0.01, Gaussian noise 2 degrees, one gradient step per env step)
+# where TD3 has the same knob; departures:
 # - one learning rate for actor and critic (1e-3): a separate actor rate is a method of its own
 #   (hyperparams/*_bc.yml);
 # - net_arch [256, 256] instead of SB3's TD3 default [400, 300]: in the prototype runs it solved

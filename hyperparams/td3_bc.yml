@@ -14,7 +14,8 @@
 #   (Adam's first, sign-like steps move every weight at once);
 # - BC: at most 50 epochs, batch 512, early stopping after 5 epochs without a better validation
 #   loss (the demo noise sets a floor of 0.01 on the MSE; more epochs gain nothing).
-ReacherPenaltySparse-v0:
+
+ReacherPenaltySparse-v0: &td3-bc
   n_timesteps: 3000
   policy: "MlpPolicy"
   learning_rate: !!float 1e-3
@@ -30,162 +31,70 @@ ReacherPenaltySparse-v0:
   policy_kwargs: "dict(net_arch=[256, 256])"
   callback:
     - sb3_demos.bc.BCCallback:
-        demos:
+        demos: &sparse-demos
           path: demos/ReacherPenaltySparse-v0_ik_1000.npz
           env_id: ReacherPenaltySparse-v0
-          expert: ik
-          n_episodes: 1000
-          noise_std: 0.1
-          seed: 0
-        n_epochs: 50
-        batch_size: 512
-        patience: 5
-        progress_bar: false
-    - sb3_demos.preheat.PreheatCallback:
+          <<: &ik-1000 {expert: ik, n_episodes: 1000, noise_std: 0.1, seed: 0}
+        <<: &bc-fit {n_epochs: 50, batch_size: 512, patience: 5, progress_bar: false}
+    - &preheat
+      sb3_demos.preheat.PreheatCallback:
         n_steps: 600
-    - sb3_demos.learning_rates.ActorLearningRateCallback:
+    - &actor-lr
+      sb3_demos.learning_rates.ActorLearningRateCallback:
         learning_rate: !!float 1e-4
         warmup_steps: 1000
         warmup_start: 600
     - sb3_demos.bc.BCRegularizerCallback:
         alpha: 0.5
-        demos:
-          path: demos/ReacherPenaltySparse-v0_ik_1000.npz
-          env_id: ReacherPenaltySparse-v0
-          expert: ik
-          n_episodes: 1000
-          noise_std: 0.1
-          seed: 0
+        demos: *sparse-demos
 
 ReacherPenalty-v0:
-  target_policy_noise: 0.05  # dense reward: see hyperparams/td3.yml
+  <<: *td3-bc
+  target_policy_noise: 0.05
   target_noise_clip: 0.1
-  n_timesteps: 3000
-  policy: "MlpPolicy"
-  learning_rate: !!float 1e-3
-  buffer_size: 100000
-  batch_size: 640
-  gamma: 0.99
-  tau: 0.01
-  learning_starts: 0
-  train_freq: 1
-  gradient_steps: 1
-  noise_type: "normal"
-  noise_std: 0.0667
-  policy_kwargs: "dict(net_arch=[256, 256])"
   callback:
     - sb3_demos.bc.BCCallback:
-        demos:
+        demos: &dense-demos
           path: demos/ReacherPenalty-v0_ik_1000.npz
           env_id: ReacherPenalty-v0
-          expert: ik
-          n_episodes: 1000
-          noise_std: 0.1
-          seed: 0
-        n_epochs: 50
-        batch_size: 512
-        patience: 5
-        progress_bar: false
-    - sb3_demos.preheat.PreheatCallback:
-        n_steps: 600
-    - sb3_demos.learning_rates.ActorLearningRateCallback:
-        learning_rate: !!float 1e-4
-        warmup_steps: 1000
-        warmup_start: 600
+          <<: *ik-1000
+        <<: *bc-fit
+    - *preheat
+    - *actor-lr
     - sb3_demos.bc.BCRegularizerCallback:
         alpha: 0.5
-        demos:
-          path: demos/ReacherPenalty-v0_ik_1000.npz
-          env_id: ReacherPenalty-v0
-          expert: ik
-          n_episodes: 1000
-          noise_std: 0.1
-          seed: 0
+        demos: *dense-demos
 
 ReacherPenaltyRandomSparse-v0:
+  <<: *td3-bc
   n_timesteps: 20000
-  policy: "MlpPolicy"
-  learning_rate: !!float 1e-3
-  buffer_size: 100000
-  batch_size: 640
-  gamma: 0.99
-  tau: 0.01
-  learning_starts: 0
-  train_freq: 1
-  gradient_steps: 1
-  noise_type: "normal"
-  noise_std: 0.0667
-  policy_kwargs: "dict(net_arch=[256, 256])"
   callback:
     - sb3_demos.bc.BCCallback:
-        demos:
+        demos: &random-sparse-demos
           path: demos/ReacherPenaltyRandomSparse-v0_ik_1000.npz
           env_id: ReacherPenaltyRandomSparse-v0
-          expert: ik
-          n_episodes: 1000
-          noise_std: 0.1
-          seed: 0
-        n_epochs: 50
-        batch_size: 512
-        patience: 5
-        progress_bar: false
-    - sb3_demos.preheat.PreheatCallback:
-        n_steps: 600
-    - sb3_demos.learning_rates.ActorLearningRateCallback:
-        learning_rate: !!float 1e-4
-        warmup_steps: 1000
-        warmup_start: 600
+          <<: *ik-1000
+        <<: *bc-fit
+    - *preheat
+    - *actor-lr
     - sb3_demos.bc.BCRegularizerCallback:
         alpha: 0.5
-        demos:
-          path: demos/ReacherPenaltyRandomSparse-v0_ik_1000.npz
-          env_id: ReacherPenaltyRandomSparse-v0
-          expert: ik
-          n_episodes: 1000
-          noise_std: 0.1
-          seed: 0
+        demos: *random-sparse-demos
 
 ReacherPenaltyRandom-v0:
-  target_policy_noise: 0.05  # dense reward: see hyperparams/td3.yml
+  <<: *td3-bc
+  target_policy_noise: 0.05
   target_noise_clip: 0.1
   n_timesteps: 20000
-  policy: "MlpPolicy"
-  learning_rate: !!float 1e-3
-  buffer_size: 100000
-  batch_size: 640
-  gamma: 0.99
-  tau: 0.01
-  learning_starts: 0
-  train_freq: 1
-  gradient_steps: 1
-  noise_type: "normal"
-  noise_std: 0.0667
-  policy_kwargs: "dict(net_arch=[256, 256])"
   callback:
     - sb3_demos.bc.BCCallback:
-        demos:
+        demos: &random-dense-demos
           path: demos/ReacherPenaltyRandom-v0_ik_1000.npz
           env_id: ReacherPenaltyRandom-v0
-          expert: ik
-          n_episodes: 1000
-          noise_std: 0.1
-          seed: 0
-        n_epochs: 50
-        batch_size: 512
-        patience: 5
-        progress_bar: false
-    - sb3_demos.preheat.PreheatCallback:
-        n_steps: 600
-    - sb3_demos.learning_rates.ActorLearningRateCallback:
-        learning_rate: !!float 1e-4
-        warmup_steps: 1000
-        warmup_start: 600
+          <<: *ik-1000
+        <<: *bc-fit
+    - *preheat
+    - *actor-lr
     - sb3_demos.bc.BCRegularizerCallback:
         alpha: 0.5
-        demos:
-          path: demos/ReacherPenaltyRandom-v0_ik_1000.npz
-          env_id: ReacherPenaltyRandom-v0
-          expert: ik
-          n_episodes: 1000
-          noise_std: 0.1
-          seed: 0
+        demos: *random-dense-demos

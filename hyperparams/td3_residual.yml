@@ -5,13 +5,10 @@
 # exploration noise x5 (0.0667 * 5 in residual units = 2 degrees of correction), actor frozen.
 # Settings otherwise as hyperparams/td3.yml; learning_starts 0 so that the base, not SB3's
 # uniform warm-up, acts from the first step. 10 000 steps on the fixed-target ids.
-ReacherPenaltySparse-v0:
+
+ReacherPenaltySparse-v0: &td3-residual
   n_timesteps: 10000
   policy: "sb3_demos.policies.ResidualTD3Policy"
-  env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
-        base: ik
-        residual_scale: 0.2
   learning_rate: !!float 1e-3
   buffer_size: 100000
   batch_size: 640
@@ -23,80 +20,26 @@ ReacherPenaltySparse-v0:
   noise_type: "normal"
   noise_std: 0.0667
   policy_kwargs: "dict(net_arch=[256, 256])"
+  env_wrapper:
+    - sb3_demos.wrappers.ResidualActionWrapper:
+        base: ik
+        residual_scale: 0.2
   callback:
     - sb3_demos.preheat.PreheatCallback:
         n_steps: 600
         noise_scale: 5.0
 
 ReacherPenalty-v0:
-  target_policy_noise: 0.05  # dense reward: see hyperparams/td3.yml
+  <<: *td3-residual
+  target_policy_noise: 0.05
   target_noise_clip: 0.1
-  n_timesteps: 10000
-  policy: "sb3_demos.policies.ResidualTD3Policy"
-  env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
-        base: ik
-        residual_scale: 0.2
-  learning_rate: !!float 1e-3
-  buffer_size: 100000
-  batch_size: 640
-  gamma: 0.99
-  tau: 0.01
-  learning_starts: 0
-  train_freq: 1
-  gradient_steps: 1
-  noise_type: "normal"
-  noise_std: 0.0667
-  policy_kwargs: "dict(net_arch=[256, 256])"
-  callback:
-    - sb3_demos.preheat.PreheatCallback:
-        n_steps: 600
-        noise_scale: 5.0
 
 ReacherPenaltyRandomSparse-v0:
+  <<: *td3-residual
   n_timesteps: 20000
-  policy: "sb3_demos.policies.ResidualTD3Policy"
-  env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
-        base: ik
-        residual_scale: 0.2
-  learning_rate: !!float 1e-3
-  buffer_size: 100000
-  batch_size: 640
-  gamma: 0.99
-  tau: 0.01
-  learning_starts: 0
-  train_freq: 1
-  gradient_steps: 1
-  noise_type: "normal"
-  noise_std: 0.0667
-  policy_kwargs: "dict(net_arch=[256, 256])"
-  callback:
-    - sb3_demos.preheat.PreheatCallback:
-        n_steps: 600
-        noise_scale: 5.0
 
 ReacherPenaltyRandom-v0:
-  target_policy_noise: 0.05  # dense reward: see hyperparams/td3.yml
+  <<: *td3-residual
+  target_policy_noise: 0.05
   target_noise_clip: 0.1
   n_timesteps: 20000
-  policy: "sb3_demos.policies.ResidualTD3Policy"
-  env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
-        base: ik
-        residual_scale: 0.2
-  learning_rate: !!float 1e-3
-  buffer_size: 100000
-  batch_size: 640
-  gamma: 0.99
-  tau: 0.01
-  learning_starts: 0
-  train_freq: 1
-  gradient_steps: 1
-  noise_type: "normal"
-  noise_std: 0.0667
-  policy_kwargs: "dict(net_arch=[256, 256])"
-  callback:
-    - sb3_demos.preheat.PreheatCallback:
-        n_steps: 600
-        noise_scale: 5.0

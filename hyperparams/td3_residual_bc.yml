@@ -17,13 +17,14 @@
 # - residual scale 0.3 instead of 0.2 (noise std 0.222, still 2 degrees): 97.8-98.8%. At 0.2 the
 #   residual stalls 30-50 px from targets near the edge of the arm's reach, where it saturates
 #   or exactly cancels the base's action.
-ReacherPenaltySparse-v0:
+# Pre-heating multiplies the noise by 5 as everywhere (PreheatCallback noise_scale 5): on
+# ReacherPenaltyRandomSparse-v0 that is std 0.222 x 5 = 1.11 in residual units, not the 2 degrees
+# of the other ids: 37% of the pre-heating residual actions fall outside [-1, 1] and are
+# clipped (to a 9-degree correction), so pre-heating there samples mostly large corrections.
+
+ReacherPenaltySparse-v0: &td3-residual-bc
   n_timesteps: 10000
   policy: "sb3_demos.policies.ResidualTD3Policy"
-  env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
-        base: models/bc_td3_ReacherPenaltySparse-v0_50.zip
-        residual_scale: 0.2
   learning_rate: !!float 1e-3
   buffer_size: 100000
   batch_size: 640
@@ -35,80 +36,40 @@ ReacherPenaltySparse-v0:
   noise_type: "normal"
   noise_std: 0.0667
   policy_kwargs: "dict(net_arch=[256, 256])"
+  env_wrapper:
+    - sb3_demos.wrappers.ResidualActionWrapper:
+        base: models/bc_td3_ReacherPenaltySparse-v0_50.zip
+        residual_scale: 0.2
   callback:
     - sb3_demos.preheat.PreheatCallback:
         n_steps: 600
         noise_scale: 5.0
 
 ReacherPenalty-v0:
-  target_policy_noise: 0.05  # dense reward: see hyperparams/td3.yml
+  <<: *td3-residual-bc
+  target_policy_noise: 0.05
   target_noise_clip: 0.1
-  n_timesteps: 10000
-  policy: "sb3_demos.policies.ResidualTD3Policy"
   env_wrapper:
     - sb3_demos.wrappers.ResidualActionWrapper:
         base: models/bc_td3_ReacherPenalty-v0_50.zip
         residual_scale: 0.2
-  learning_rate: !!float 1e-3
-  buffer_size: 100000
-  batch_size: 640
-  gamma: 0.99
-  tau: 0.01
-  learning_starts: 0
-  train_freq: 1
-  gradient_steps: 1
-  noise_type: "normal"
-  noise_std: 0.0667
-  policy_kwargs: "dict(net_arch=[256, 256])"
-  callback:
-    - sb3_demos.preheat.PreheatCallback:
-        n_steps: 600
-        noise_scale: 5.0
 
 ReacherPenaltyRandomSparse-v0:
+  <<: *td3-residual-bc
   n_timesteps: 20000
-  policy: "sb3_demos.policies.ResidualTD3Policy"
+  gamma: 0.9
+  noise_std: 0.222
   env_wrapper:
     - sb3_demos.wrappers.ResidualActionWrapper:
         base: models/bc_td3_ReacherPenaltyRandomSparse-v0_50.zip
-        residual_scale: 0.3  # see the header
-  learning_rate: !!float 1e-3
-  buffer_size: 100000
-  batch_size: 640
-  gamma: 0.9  # see the header
-  tau: 0.01
-  learning_starts: 0
-  train_freq: 1
-  gradient_steps: 1
-  noise_type: "normal"
-  noise_std: 0.222  # 2 degrees of executed joint step at residual scale 0.3 (see the header)
-  policy_kwargs: "dict(net_arch=[256, 256])"
-  callback:
-    - sb3_demos.preheat.PreheatCallback:
-        n_steps: 600
-        noise_scale: 5.0
+        residual_scale: 0.3
 
 ReacherPenaltyRandom-v0:
-  target_policy_noise: 0.05  # dense reward: see hyperparams/td3.yml
+  <<: *td3-residual-bc
+  target_policy_noise: 0.05
   target_noise_clip: 0.1
   n_timesteps: 20000
-  policy: "sb3_demos.policies.ResidualTD3Policy"
   env_wrapper:
     - sb3_demos.wrappers.ResidualActionWrapper:
         base: models/bc_td3_ReacherPenaltyRandom-v0_50.zip
         residual_scale: 0.2
-  learning_rate: !!float 1e-3
-  buffer_size: 100000
-  batch_size: 640
-  gamma: 0.99
-  tau: 0.01
-  learning_starts: 0
-  train_freq: 1
-  gradient_steps: 1
-  noise_type: "normal"
-  noise_std: 0.0667
-  policy_kwargs: "dict(net_arch=[256, 256])"
-  callback:
-    - sb3_demos.preheat.PreheatCallback:
-        n_steps: 600
-        noise_scale: 5.0

@@ -15,7 +15,7 @@ class ActorLearningRateCallback(BaseCallback):
     SB3 resets every optimiser's rate from the model's one schedule at each ``train()`` call, so
     the rate cannot simply be set once. A step pre-hook on the actor's optimiser sets it right
     before every actor step instead, after SB3's reset. The source report used 1e-4 for the actor
-    and 1e-3 for the critic; the TD3 report (seeds/001) also found a 10x lower actor rate more
+    and 1e-3 for the critic; Fujimoto et al.'s TD3 study found a 10x lower actor rate more
     stable. Logs ``train/actor_learning_rate``.
 
     With ``warmup_steps > 0`` the rate rises linearly from 0 at env step ``warmup_start`` to
