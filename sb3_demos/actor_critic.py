@@ -28,7 +28,11 @@ def _check(model: BaseAlgorithm) -> None:
 
 
 def actor_parameters(model: BaseAlgorithm) -> list[th.nn.Parameter]:
-    """Parameters that define the model's policy."""
+    """Parameters that define the model's policy.
+
+    :param model: a DDPG, TD3, SAC, PPO or A2C model
+    :return: the actor's parameters (on-policy: policy head, ``log_std`` and the features extractor it uses)
+    """
     _check(model)
     if isinstance(model, (TD3, SAC)):
         return list(model.actor.parameters())
@@ -43,7 +47,11 @@ def actor_parameters(model: BaseAlgorithm) -> list[th.nn.Parameter]:
 
 
 def critic_parameters(model: BaseAlgorithm) -> list[th.nn.Parameter]:
-    """Parameters of the value function (Q critics, or the value head of on-policy models)."""
+    """Parameters of the value function (Q critics, or the value head of on-policy models).
+
+    :param model: a DDPG, TD3, SAC, PPO or A2C model
+    :return: the critic's parameters
+    """
     _check(model)
     if isinstance(model, (TD3, SAC)):
         return list(model.critic.parameters())

@@ -68,7 +68,13 @@ def _targets(model: BaseAlgorithm, actions: np.ndarray) -> np.ndarray:
 
 
 def prepare_observations(model: BaseAlgorithm, dataset: DemoDataset, init_vec_normalize: bool = True) -> np.ndarray:
-    """Demonstration observations as the model's actor will see them (VecNormalize applied)."""
+    """Demonstration observations as the model's actor will see them (VecNormalize applied).
+
+    :param model: the model whose env defines the normalisation
+    :param dataset: the demonstrations (Box observations)
+    :param init_vec_normalize: first update the ``VecNormalize`` statistics with these observations
+    :return: float32 observations
+    """
     if not isinstance(dataset.observations, np.ndarray):
         raise TypeError("behaviour cloning supports Box observations; these demonstrations have Dict observations")
     observations = dataset.observations.astype(np.float32)
@@ -118,6 +124,7 @@ def behaviour_clone(
     :param seed: seeds the split and the minibatch order
     :param progress_bar: show a progress bar over epochs
     :param verbose: 1 prints a summary
+    :return: the losses per epoch and the epoch whose weights were kept
     """
     _check_arguments(n_epochs=n_epochs, batch_size=batch_size, patience=patience, validation_fraction=validation_fraction)
     dataset = demos_for_env(load_demos(demos), model.get_env(), verbose=verbose)

@@ -150,10 +150,18 @@ class DemoReplayBuffer(ReplayBuffer):
         self._demos_loaded = True
 
     def demo_part(self, name: str) -> np.ndarray:
-        """The stored demonstrations of one field (``observations``, ``actions``, ...), env column 0."""
+        """The stored demonstrations of one field (``observations``, ``actions``, ...), env column 0.
+
+        :param name: a storage field of SB3's ``ReplayBuffer``
+        :return: a view of the demonstration rows
+        """
         return getattr(self, name)[self.buffer_size : self.buffer_size + self.n_demos, 0]
 
     def current_demo_ratio(self) -> float:
+        """The demo share of the next batch (after the decay schedule, if any).
+
+        :return: a ratio in [0, 1]
+        """
         if self.demo_ratio_end is None:
             return self.demo_ratio
         progress = min(1.0, self.n_added / self.demo_ratio_decay_steps)

@@ -60,6 +60,7 @@ def collect_demos(
     :param env_kwargs: keyword arguments for ``gym.make``
     :param progress_bar: show a progress bar over episodes
     :param verbose: 1 prints a summary when done
+    :return: the demonstrations, with their metadata
     """
     if not isinstance(n_episodes, int) or isinstance(n_episodes, bool) or n_episodes < 1:
         raise ValueError(f"`n_episodes` must be an integer >= 1, got {n_episodes!r}")
@@ -171,6 +172,11 @@ class DemoRecipe:
 
     @classmethod
     def from_spec(cls, spec: dict[str, Any]) -> DemoRecipe:
+        """A recipe from a YAML mapping; unknown or missing keys raise ``ValueError``.
+
+        :param spec: the mapping (``path`` and ``env_id`` required)
+        :return: the recipe
+        """
         known = set(cls.__dataclass_fields__)
         unknown = set(spec) - known
         if unknown:
@@ -216,7 +222,11 @@ class DemoRecipe:
 
 
 def load_demos(spec: str | Path | dict[str, Any] | DemoDataset) -> DemoDataset:
-    """A dataset from a path, a recipe mapping (collected and cached if missing), or a dataset."""
+    """A dataset from a path, a recipe mapping (collected and cached if missing), or a dataset.
+
+    :param spec: a ``.npz`` path, a :class:`DemoRecipe` mapping or a :class:`~sb3_demos.demos.DemoDataset`
+    :return: the dataset
+    """
     if isinstance(spec, DemoDataset):
         return spec
     if isinstance(spec, (str, Path)):

@@ -39,7 +39,11 @@ Observations = np.ndarray | dict[str, np.ndarray]
 
 
 def describe_space(space: spaces.Space) -> dict[str, Any]:
-    """JSON description of a Box or Dict-of-Box space (enough to check compatibility)."""
+    """JSON description of a Box or Dict-of-Box space (enough to check compatibility).
+
+    :param space: a Box or a Dict of Boxes
+    :return: a JSON-serialisable mapping
+    """
     if isinstance(space, spaces.Dict):
         return {"type": "Dict", "spaces": {key: describe_space(sub) for key, sub in space.spaces.items()}}
     if isinstance(space, spaces.Box):
@@ -57,12 +61,24 @@ def bare_env_id(env_id: str) -> str:
 
 
 def scale_actions(actions: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
-    """Actions in env units mapped to [-1, 1], as SB3's ``policy.scale_action`` maps them."""
+    """Actions in env units mapped to [-1, 1], as SB3's ``policy.scale_action`` maps them.
+
+    :param actions: actions in env units
+    :param low: the action space's lower bounds
+    :param high: the action space's upper bounds
+    :return: float64 actions in [-1, 1]
+    """
     return 2.0 * (np.asarray(actions, dtype=np.float64) - low) / (high - low) - 1.0
 
 
 def unscale_actions(scaled: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
-    """The inverse of :func:`scale_actions`."""
+    """The inverse of :func:`scale_actions`.
+
+    :param scaled: actions in [-1, 1]
+    :param low: the action space's lower bounds
+    :param high: the action space's upper bounds
+    :return: float64 actions in env units
+    """
     return low + (np.asarray(scaled, dtype=np.float64) + 1.0) * 0.5 * (high - low)
 
 
@@ -196,6 +212,10 @@ class DemoDataset:
 
     # -- statistics --------------------------------------------------------------------------
     def episode_returns(self) -> np.ndarray:
+        """The undiscounted return of every episode.
+
+        :return: float64 array of length ``n_episodes``
+        """
         return np.bincount(self.episode_ids, weights=self.rewards).astype(np.float64)
 
     # -- files -------------------------------------------------------------------------------

@@ -105,7 +105,12 @@ class ModelExpert:
 
 
 def load_expert(spec: Any, env: gym.Env) -> Predictor:
-    """Resolve ``spec`` (see the module docstring) for ``env``."""
+    """Resolve ``spec`` (see the module docstring) for ``env``.
+
+    :param spec: ``"ik"``, ``"module:attr"``, a model path (optionally ``"algo:path"``) or an object with ``predict``
+    :param env: the env the expert acts in (its geometry, spaces and ``VecNormalize`` statistics)
+    :return: an object with SB3's ``predict`` protocol
+    """
     if not isinstance(spec, (str, Path)):
         if hasattr(spec, "predict"):
             return spec

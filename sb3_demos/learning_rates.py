@@ -57,6 +57,10 @@ class ActorLearningRateCallback(BaseCallback):
         self._hook = self.model.actor.optimizer.register_step_pre_hook(set_rate)
 
     def current_rate(self) -> float:
+        """The actor's rate at the current step (after the warm-up, if any).
+
+        :return: the learning rate
+        """
         if self.warmup_steps == 0:
             return self.learning_rate
         progress = (self.model.num_timesteps - self.warmup_start) / self.warmup_steps

@@ -78,3 +78,11 @@ def test_bc_uses_the_shipped_entry_or_states_the_defaults(tmp_path: Path, capsys
         cli_main(["bc", "--algo", "td3", "--env", "Pendulum-v1", "--demos", str(demos), "--output", str(output),
                   "--conf-file", str(tmp_path / "missing.yml")])  # fmt: skip
     assert error.value.code == 2 and "missing.yml does not exist" in capsys.readouterr().err
+
+
+def test_algorithms_without_a_shipped_yaml_state_the_defaults(capsys: pytest.CaptureFixture[str]) -> None:
+    model = make_zoo_model("a2c", "Pendulum-v1")
+    assert "no shipped a2c.yml: A2C with SB3's defaults and MlpPolicy" in capsys.readouterr().out
+    assert model.n_steps == 5  # SB3's A2C default
+    with pytest.raises(ValueError, match="unknown algorithm 'nope'"):
+        make_zoo_model("nope", "Pendulum-v1")
