@@ -27,14 +27,14 @@ STRESS = textwrap.dedent(
     def collect_garbage():
         while not stop.is_set():
             gc.collect()
-            time.sleep(0.0005)
+            time.sleep(0.0001)
 
     threading.Thread(target=collect_garbage, daemon=True).start()
     env = gym.make(sys.argv[1])
     rng = np.random.default_rng(0)
     for episode in range(int(sys.argv[2])):
         env.reset(seed=episode)
-        for _ in range(21):
+        for _ in range(3):  # short episodes: many resets, the moments garbage was made
             env.step(rng.uniform(-1, 1, env.action_space.shape).astype(np.float32))
     stop.set()
     print("clean", episode + 1)
@@ -44,8 +44,8 @@ STRESS = textwrap.dedent(
 
 @pytest.mark.parametrize("env_id", ["ReacherPenaltyRandomSparse-v0", "ReacherPenaltyGoal-v0"])
 def test_stepping_survives_garbage_collection_on_another_thread(env_id: str) -> None:
-    # the arm of the previous code (a new space per reset) died here within ~2 s on every try
-    n_episodes = 300
+    # the arm of the previous code (a new space per reset) died here on 10 of 10 tries, within ~3 s
+    n_episodes = 3000
     result = subprocess.run(
         [sys.executable, "-c", STRESS, env_id, str(n_episodes)], capture_output=True, text=True, timeout=300
     )
