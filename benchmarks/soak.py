@@ -46,6 +46,7 @@ def main() -> None:
     rng = np.random.default_rng(0)
     obs, _ = env.reset(seed=0)
     rows = ["| env steps | resident memory (MiB) | online transitions | episodes | wall time (s) |", "|---|---|---|---|---|"]
+    full_memory: list[float] = []  # resident memory at the reports once the FIFO is full
     episodes, start = 0, time.perf_counter()
     for step in range(1, args.steps + 1):
         action = np.clip(expert.predict(obs)[0] + rng.normal(0.0, 0.1, 3), -1.0, 1.0).astype(np.float32)
@@ -64,6 +65,8 @@ def main() -> None:
             episodes += 1
         if step % args.report_every == 0:
             size = buffer.buffer_size if buffer.full else buffer.pos
+            if buffer.full:
+                full_memory.append(resident_mib())
             row = f"| {step:,} | {resident_mib():.1f} | {size:,} | {episodes:,} | {time.perf_counter() - start:.0f} |"
             rows.append(row)
             print(row, flush=True)
@@ -73,7 +76,14 @@ def main() -> None:
         "beside 21 000 demonstration ones) and `sample(256)` at every step. No non-finite value in any observation, "
         "action, reward or sampled batch (checked at every step; the run stops at the first)."
     )
-    write_section("soak", "## Soak: a million steps through the buffer\n\n" + header + "\n\n" + "\n".join(rows))
+    footer = (
+        f"Resident memory once the buffer was full: {min(full_memory):.1f} to {max(full_memory):.1f} MiB "
+        f"over {len(full_memory)} reports ({args.steps // buffer.buffer_size - 1} wrap-arounds of the FIFO)."
+        if full_memory
+        else "The buffer never filled: run more steps to see the memory once full."
+    )
+    markdown = "## Soak: a million steps through the buffer\n\n" + header + "\n\n" + "\n".join(rows) + "\n\n" + footer
+    write_section("soak", markdown)
 
 
 if __name__ == "__main__":
