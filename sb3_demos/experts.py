@@ -3,6 +3,8 @@
 A specification is one of
 
 * ``"ik"``: the env's inverse-kinematics expert (:class:`sb3_demos_envs.IKExpert`);
+* ``"fetch"``: the scripted expert of the gymnasium-robotics Fetch env (Reach, Push,
+  PickAndPlace; :mod:`sb3_demos_envs.fetch_experts`), chosen by the env's id;
 * ``"module:attr"``: an object with ``predict``, or a class / factory called with the env that
   returns one (``attr`` may be dotted);
 * a path to a saved SB3 model (``.zip``), optionally prefixed with its rl_zoo3 algorithm name
@@ -120,6 +122,12 @@ def load_expert(spec: Any, env: gym.Env) -> Predictor:
         from sb3_demos_envs import IKExpert
 
         return IKExpert(env)
+    if text == "fetch":
+        from sb3_demos_envs.fetch_experts import make_fetch_expert
+
+        if env.spec is None:
+            raise ValueError("the 'fetch' expert is chosen by the env's id, and this env has no spec")
+        return make_fetch_expert(env.spec.id)
     prefix, _, rest = text.partition(":")
     if prefix in ALGOS and rest:
         return ModelExpert.load(rest, env=env, algo=prefix)
@@ -138,7 +146,7 @@ def load_expert(spec: Any, env: gym.Env) -> Predictor:
         if not hasattr(obj, "predict"):
             raise TypeError(f"expert {text!r} resolved to {type(obj).__name__}, which has no `predict`")
         return obj
-    raise ValueError(f"unknown expert {text!r}: use 'ik', 'module:attr' or the path of a saved model (.zip)")
+    raise ValueError(f"unknown expert {text!r}: use 'ik', 'fetch', 'module:attr' or the path of a saved model (.zip)")
 
 
 class _RlZooArgsLoader(yaml.SafeLoader):

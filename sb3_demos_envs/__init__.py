@@ -16,6 +16,7 @@ from __future__ import annotations
 from gymnasium.envs.registration import register, registry
 
 from sb3_demos_envs.expert import IKExpert
+from sb3_demos_envs.fetch_experts import FetchPickAndPlaceExpert, FetchPushExpert, FetchReachExpert, make_fetch_expert
 from sb3_demos_envs.layout import ArenaLayout
 from sb3_demos_envs.reacher_penalty import ReacherPenaltyEnv
 from sb3_demos_envs.reacher_penalty_goal import ReacherPenaltyGoalEnv
@@ -43,4 +44,15 @@ for _env_id, (_entry_point, _kwargs) in _SPECS.items():
     if _env_id not in registry:
         register(id=_env_id, entry_point=_entry_point, max_episode_steps=MAX_EPISODE_STEPS, kwargs=_kwargs)
 
-__all__ = ["ENV_IDS", "MAX_EPISODE_STEPS", "ArenaLayout", "IKExpert", "ReacherPenaltyEnv", "ReacherPenaltyGoalEnv"]
+__all__ = [
+    "ENV_IDS",
+    "MAX_EPISODE_STEPS",
+    "ArenaLayout",
+    "FetchPickAndPlaceExpert",
+    "FetchPushExpert",
+    "FetchReachExpert",
+    "IKExpert",
+    "ReacherPenaltyEnv",
+    "ReacherPenaltyGoalEnv",
+    "make_fetch_expert",
+]
