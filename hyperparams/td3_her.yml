@@ -1,5 +1,7 @@
-# TD3 with hindsight experience replay on the goal-conditioned Reacher (random targets, sparse
-# reward). The same TD3 settings as hyperparams/td3.yml; HER relabels with future goals.
+# TD3 with hindsight experience replay, the vanilla baseline of hyperparams/td3_her_demos.yml.
+# ReacherPenaltyGoal-v0 (random targets, sparse reward): the TD3 settings of hyperparams/td3.yml;
+# HER relabels with future goals. FetchReach-v4 (--gym-packages gymnasium_robotics): rl_zoo3's own
+# HER settings for FetchReach (its sac.yml / tqc.yml) with TD3's Gaussian action noise 0.1.
 ReacherPenaltyGoal-v0:
   n_timesteps: 20000
   policy: "MultiInputPolicy"
@@ -16,3 +18,18 @@ ReacherPenaltyGoal-v0:
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
   policy_kwargs: "dict(net_arch=[256, 256])"
+
+FetchReach-v4:
+  n_timesteps: !!float 20000
+  policy: "MultiInputPolicy"
+  buffer_size: 1000000
+  batch_size: 256
+  gamma: 0.95
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+  normalize: true
+  noise_type: "normal"
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[64, 64])"
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"

@@ -13,6 +13,7 @@ from sb3_demos.callbacks import DemoBufferCallback
 from sb3_demos.collection import DemoRecipe, collect_demos, load_demos
 from sb3_demos.demos import DemoDataset
 from sb3_demos.experts import ModelExpert, load_expert
+from sb3_demos.her_buffers import DemoHerReplayBuffer
 from sb3_demos.learning_rates import ActorLearningRateCallback
 from sb3_demos.policies import (
     NoiseBaseActorCriticPolicy,
@@ -31,6 +32,7 @@ __all__ = [
     "BCResult",
     "DemoBufferCallback",
     "DemoDataset",
+    "DemoHerReplayBuffer",
     "DemoRecipe",
     "DemoReplayBuffer",
     "ModelExpert",

@@ -6,10 +6,13 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from sb3_demos.buffers import DemoReplayBuffer
 from sb3_demos.demos import bare_env_id
+from sb3_demos.her_buffers import DemoHerReplayBuffer
 
 
 class DemoBufferCallback(BaseCallback):
-    """Checks a :class:`~sb3_demos.buffers.DemoReplayBuffer` against the training env and logs its ratio.
+    """Checks a demo buffer against the training env and logs its ratio.
+
+    For :class:`~sb3_demos.buffers.DemoReplayBuffer` and :class:`~sb3_demos.her_buffers.DemoHerReplayBuffer`.
 
     At training start the demonstrations are loaded (collected first if a recipe asks for it)
     and their env id is compared with the training env's: demonstrations from another env (for
@@ -28,25 +31,28 @@ class DemoBufferCallback(BaseCallback):
     def __init__(self, verbose: int = 0) -> None:
         super().__init__(verbose)
 
-    def _buffer(self) -> DemoReplayBuffer:
+    def _buffer(self) -> DemoReplayBuffer | DemoHerReplayBuffer:
         buffer = getattr(self.model, "replay_buffer", None)
-        if not isinstance(buffer, DemoReplayBuffer):
+        if not isinstance(buffer, (DemoReplayBuffer, DemoHerReplayBuffer)):
             raise TypeError(
-                f"DemoBufferCallback needs a model whose replay buffer is a DemoReplayBuffer, got {type(buffer).__name__}"
+                "DemoBufferCallback needs a model whose replay buffer is a DemoReplayBuffer or DemoHerReplayBuffer, "
+                f"got {type(buffer).__name__}"
             )
         return buffer
 
     def _on_training_start(self) -> None:
         buffer = self._buffer()
         model_n_steps = int(getattr(self.model, "n_steps", 1))
-        if model_n_steps > 1 and model_n_steps != buffer.n_steps:
+        buffer_n_steps = int(getattr(buffer, "n_steps", 1))
+        name = type(buffer).__name__
+        if model_n_steps > 1 and model_n_steps != buffer_n_steps:
             raise ValueError(
-                f"the algorithm has n_steps={model_n_steps} but its DemoReplayBuffer n_steps={buffer.n_steps}: SB3 does not "
+                f"the algorithm has n_steps={model_n_steps} but its {name} n_steps={buffer_n_steps}: SB3 does not "
                 "pass n_steps to a custom buffer; set `n_steps` (and `gamma`) in replay_buffer_kwargs instead"
             )
         model_gamma = float(getattr(self.model, "gamma", 0.0))
-        if buffer.n_steps > 1 and buffer.gamma != model_gamma:
-            raise ValueError(f"the algorithm has gamma={model_gamma} but its DemoReplayBuffer gamma={buffer.gamma}")
+        if buffer_n_steps > 1 and getattr(buffer, "gamma", None) != model_gamma:
+            raise ValueError(f"the algorithm has gamma={model_gamma} but its {name} gamma={getattr(buffer, 'gamma', None)}")
         buffer.load_demos(self.training_env)
         spec = self.training_env.get_attr("spec", [0])[0]
         recorded = buffer.demo_metadata.get("env_id")

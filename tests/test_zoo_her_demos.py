@@ -1,0 +1,41 @@
+"""rl_zoo3 runs of hyperparams/td3_her_demos.yml: FetchReach-v4 from an empty directory, enjoy afterwards."""
+
+from __future__ import annotations
+
+import pickle
+from pathlib import Path
+
+import numpy as np
+import pytest
+from test_zoo_integration import run
+
+from sb3_demos.demos import DemoDataset
+from sb3_demos.her_buffers import DemoHerReplayBuffer
+
+pytest.importorskip("gymnasium_robotics")
+pytestmark = pytest.mark.integration
+ENV_ID = "FetchReach-v4"
+
+
+def test_fetch_reach_her_demos_collects_trains_saves_and_enjoys(repo: Path, tmp_path: Path) -> None:
+    run(
+        ["-m", "rl_zoo3.train", "--algo", "td3", "--env", ENV_ID, "--gym-packages", "gymnasium_robotics",
+         "--conf-file", str(repo / "hyperparams" / "td3_her_demos.yml"), "-n", "300", "--seed", "1",
+         "--hyperparams", "learning_starts:100", "--eval-freq", "-1", "--save-replay-buffer", "--log-folder", "logs"],
+        tmp_path,
+    )  # fmt: skip
+    demos = DemoDataset.load(tmp_path / "demos" / f"{ENV_ID}_fetch_100.npz")  # collected on the first run
+    assert demos.n_episodes == 100 and demos.metadata["expert"] == "fetch"
+    assert demos.metadata["summary"]["success_rate"] >= 0.9  # noise 0.1 on the scripted expert
+    with (tmp_path / "logs" / "td3" / f"{ENV_ID}_1" / "replay_buffer.pkl").open("rb") as file:
+        buffer = pickle.load(file)
+    assert isinstance(buffer, DemoHerReplayBuffer) and buffer.n_demos == 5000 and buffer.pos == 300
+    assert buffer.demo_ratio == 0.25 and buffer.relabel_demos
+    for key in ("observation", "achieved_goal", "desired_goal"):
+        np.testing.assert_array_equal(buffer.demo_observations[key], demos.observations[key])  # type: ignore[index]
+    (tmp_path / "demos" / f"{ENV_ID}_fetch_100.npz").unlink()  # enjoy must not need the demo file
+    run(
+        ["-m", "rl_zoo3.enjoy", "--algo", "td3", "--env", ENV_ID, "--gym-packages", "gymnasium_robotics",
+         "-f", "logs", "-n", "60", "--no-render"],
+        tmp_path,
+    )  # fmt: skip
