@@ -1,7 +1,10 @@
 """Handles on the actor and the critic of SB3 models, for BC, pre-heating and learning rates.
 
-Supported: ``TD3`` and ``DDPG`` (a TD3 subclass), ``SAC`` and on-policy actor-critic models
-(``PPO``, ``A2C``). For on-policy models the "actor" is the policy head (policy MLP,
+Supported: ``TD3`` and ``DDPG`` (a TD3 subclass), ``SAC``, sb3-contrib's ``TQC`` (an actor and
+an ensemble of quantile critics, like SAC's) and on-policy actor-critic models (``PPO``,
+``A2C``), with Box or Dict observations (``MlpPolicy`` / ``MultiInputPolicy``). ``CrossQ`` is
+refused: its critics' batch renormalisation needs joint batches of states and next states,
+which the BC term and pre-heating do not build. For on-policy models the "actor" is the policy head (policy MLP,
 ``action_net``, ``log_std``) plus a features extractor it shares with the value head (frozen
 with it, so the actor's function cannot change); the "critic" is the value head.
 """
@@ -19,12 +22,63 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from torch.utils.hooks import RemovableHandle
 
 
+def off_policy_classes() -> tuple[type[BaseAlgorithm], ...]:
+    """The off-policy algorithms with an ``actor`` and a ``critic`` these tools handle.
+
+    :return: ``(TD3, SAC, TQC)`` (TQC when sb3-contrib is installed; DDPG is a TD3)
+    """
+    try:
+        from sb3_contrib import TQC
+    except ImportError:  # pragma: no cover - sb3-contrib comes with rl_zoo3
+        return (TD3, SAC)
+    return (TD3, SAC, TQC)
+
+
+def is_off_policy(model: BaseAlgorithm) -> bool:
+    """Whether ``model`` is one of :func:`off_policy_classes`.
+
+    :param model: any SB3 model
+    :return: ``True`` for DDPG, TD3, SAC and TQC
+    """
+    return isinstance(model, off_policy_classes())
+
+
+def deterministic_actions(model: BaseAlgorithm, observations: Any) -> th.Tensor:
+    """The deterministic action of the model's actor, differentiable, scaled to [-1, 1] for off-policy models.
+
+    :param model: a supported model
+    :param observations: a tensor, or a dict of tensors for Dict observations
+    :return: the actions
+    """
+    if isinstance(model, TD3):
+        return model.actor(observations)
+    if is_off_policy(model):
+        return model.actor(observations, deterministic=True)  # type: ignore[attr-defined]
+    return model.policy.get_distribution(observations).mode()  # type: ignore[operator]
+
+
+def q_value(model: BaseAlgorithm, observations: Any, actions: th.Tensor) -> th.Tensor:
+    """``Q(s, a)`` of an off-policy model's first critic (TQC: the mean of its first critic's quantiles).
+
+    :param model: DDPG, TD3, SAC or TQC
+    :param observations: a tensor, or a dict of tensors
+    :param actions: actions scaled to [-1, 1]
+    :return: shape ``(batch, 1)``
+    """
+    values = model.critic(observations, actions)  # type: ignore[attr-defined]
+    if isinstance(values, tuple):
+        return values[0]
+    return values[:, 0].mean(dim=1, keepdim=True)  # TQC: (batch, n_critics, n_quantiles)
+
+
 def _check(model: BaseAlgorithm) -> None:
-    if isinstance(model, (TD3, SAC)):
+    if type(model).__name__ == "CrossQ":
+        raise TypeError("CrossQ is not supported: its critics' batch renormalisation needs joint state/next-state batches")
+    if is_off_policy(model):
         return
     if isinstance(model, OnPolicyAlgorithm) and isinstance(model.policy, ActorCriticPolicy):
         return
-    raise TypeError(f"supported models: DDPG, TD3, SAC and on-policy actor-critic (PPO, A2C); got {type(model).__name__}")
+    raise TypeError(f"supported models: DDPG, TD3, SAC, TQC and on-policy actor-critic (PPO, A2C); got {type(model).__name__}")
 
 
 def actor_parameters(model: BaseAlgorithm) -> list[th.nn.Parameter]:
@@ -34,8 +88,8 @@ def actor_parameters(model: BaseAlgorithm) -> list[th.nn.Parameter]:
     :return: the actor's parameters (on-policy: policy head, ``log_std`` and the features extractor it uses)
     """
     _check(model)
-    if isinstance(model, (TD3, SAC)):
-        return list(model.actor.parameters())
+    if is_off_policy(model):
+        return list(model.actor.parameters())  # type: ignore[attr-defined]
     policy = model.policy
     policy = cast(ActorCriticPolicy, policy)  # checked by _check
     modules: list[th.nn.Module] = [policy.mlp_extractor.policy_net, policy.action_net]
@@ -53,8 +107,8 @@ def critic_parameters(model: BaseAlgorithm) -> list[th.nn.Parameter]:
     :return: the critic's parameters
     """
     _check(model)
-    if isinstance(model, (TD3, SAC)):
-        return list(model.critic.parameters())
+    if is_off_policy(model):
+        return list(model.critic.parameters())  # type: ignore[attr-defined]
     policy = model.policy
     policy = cast(ActorCriticPolicy, policy)  # checked by _check
     modules: list[th.nn.Module] = [policy.mlp_extractor.value_net, policy.value_net]
@@ -66,8 +120,8 @@ def critic_parameters(model: BaseAlgorithm) -> list[th.nn.Parameter]:
 def actor_optimizer(model: BaseAlgorithm) -> th.optim.Optimizer:
     """The optimiser that steps the actor (for on-policy models: the single policy optimiser)."""
     _check(model)
-    if isinstance(model, (TD3, SAC)):
-        return model.actor.optimizer
+    if is_off_policy(model):
+        return model.actor.optimizer  # type: ignore[attr-defined]
     return model.policy.optimizer
 
 

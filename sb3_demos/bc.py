@@ -30,14 +30,14 @@ from typing import Any
 
 import numpy as np
 import torch as th
-from stable_baselines3 import SAC, TD3
+from stable_baselines3 import TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from tqdm.auto import tqdm
 
-from sb3_demos.actor_critic import actor_parameters
+from sb3_demos.actor_critic import actor_optimizer, actor_parameters, deterministic_actions, is_off_policy, q_value
 from sb3_demos.collection import load_demos
-from sb3_demos.demos import DemoDataset
+from sb3_demos.demos import DemoDataset, Observations
 from sb3_demos.wrappers import demos_for_env
 
 
@@ -52,37 +52,56 @@ class BCResult:
     n_validation: int = 0
 
 
-def _predict_actions(model: BaseAlgorithm, observations: th.Tensor) -> th.Tensor:
-    """The deterministic action of the model's actor, differentiable."""
-    if isinstance(model, TD3):
-        return model.actor(observations)
-    if isinstance(model, SAC):
-        return model.actor(observations, deterministic=True)
-    return model.policy.get_distribution(observations).mode()  # type: ignore[operator]
-
-
 def _targets(model: BaseAlgorithm, actions: np.ndarray) -> np.ndarray:
-    if isinstance(model, (TD3, SAC)) or getattr(model.policy, "squash_output", False):
+    if is_off_policy(model) or getattr(model.policy, "squash_output", False):
         return model.policy.scale_action(actions)
     return actions
 
 
-def prepare_observations(model: BaseAlgorithm, dataset: DemoDataset, init_vec_normalize: bool = True) -> np.ndarray:
+def _take(observations: Any, rows: Any) -> Any:
+    """Rows of an array / tensor, or of every entry of a dict of them (Dict observations)."""
+    if isinstance(observations, dict):
+        return {key: value[rows] for key, value in observations.items()}
+    return observations[rows]
+
+
+def _float32(observations: Any) -> Any:
+    if isinstance(observations, dict):
+        return {key: np.asarray(value, dtype=np.float32) for key, value in observations.items()}
+    return np.asarray(observations, dtype=np.float32)
+
+
+def _as_tensor(observations: Any, device: th.device) -> Any:
+    if isinstance(observations, dict):
+        return {key: th.as_tensor(value, device=device) for key, value in observations.items()}
+    return th.as_tensor(observations, device=device)
+
+
+def prepare_observations(model: BaseAlgorithm, dataset: DemoDataset, init_vec_normalize: bool = True) -> Observations:
     """Demonstration observations as the model's actor will see them (VecNormalize applied).
 
     :param model: the model whose env defines the normalisation
-    :param dataset: the demonstrations (Box observations)
+    :param dataset: the demonstrations (Box or Dict observations)
     :param init_vec_normalize: first update the ``VecNormalize`` statistics with these observations
-    :return: float32 observations
+    :return: float32 observations (a dict of arrays for Dict observations)
     """
-    if not isinstance(dataset.observations, np.ndarray):
-        raise TypeError("behaviour cloning supports Box observations; these demonstrations have Dict observations")
-    observations = dataset.observations.astype(np.float32)
+    observations: Observations
+    if isinstance(dataset.observations, dict):
+        observations = {key: value.astype(np.float32) for key, value in dataset.observations.items()}
+    else:
+        observations = dataset.observations.astype(np.float32)
     vec_normalize = model.get_vec_normalize_env()
     if vec_normalize is not None and vec_normalize.norm_obs:
         if init_vec_normalize:
-            vec_normalize.obs_rms.update(observations)  # type: ignore[union-attr]
-        observations = np.asarray(vec_normalize.normalize_obs(observations), dtype=np.float32)
+            if isinstance(observations, dict):
+                for key in vec_normalize.norm_obs_keys or []:
+                    vec_normalize.obs_rms[key].update(observations[key])  # type: ignore[index]
+            else:
+                vec_normalize.obs_rms.update(observations)  # type: ignore[union-attr]
+        normalized = vec_normalize.normalize_obs(observations)
+        if isinstance(normalized, dict):
+            return {key: np.asarray(value, dtype=np.float32) for key, value in normalized.items()}
+        return np.asarray(normalized, dtype=np.float32)
     return observations
 
 
@@ -141,23 +160,23 @@ def behaviour_clone(
             f"no training transitions: validation_fraction={validation_fraction} holds out all {dataset.n_episodes} episodes"
         )
     device = model.device
-    train_obs = th.as_tensor(observations[~validation], device=device)
+    train_obs = _as_tensor(_take(observations, ~validation), device)
     train_act = th.as_tensor(targets[~validation], device=device)
-    val_obs = th.as_tensor(observations[validation], device=device)
+    val_obs = _as_tensor(_take(observations, validation), device)
     val_act = th.as_tensor(targets[validation], device=device)
 
     params = actor_parameters(model)
     optimizer = th.optim.Adam(params, lr=learning_rate)
     model.policy.set_training_mode(True)
-    result = BCResult(n_train=len(train_obs), n_validation=len(val_obs))
+    result = BCResult(n_train=len(train_act), n_validation=len(val_act))
     best_loss, best_state, stale = math.inf, [p.detach().clone() for p in params], 0
     bar = tqdm(range(n_epochs), desc="behaviour cloning", disable=not progress_bar, unit="epoch")
     for epoch in bar:
-        order = th.as_tensor(rng.permutation(len(train_obs)), device=device)
+        order = th.as_tensor(rng.permutation(len(train_act)), device=device)
         total = 0.0
         for start in range(0, len(order), batch_size):
             batch = order[start : start + batch_size]
-            loss = th.nn.functional.mse_loss(_predict_actions(model, train_obs[batch]), train_act[batch])
+            loss = th.nn.functional.mse_loss(deterministic_actions(model, _take(train_obs, batch)), train_act[batch])
             optimizer.zero_grad()
             loss.backward()
             optimizer.step()
@@ -173,7 +192,7 @@ def behaviour_clone(
             )
         with th.no_grad():
             if n_val:
-                score = th.nn.functional.mse_loss(_predict_actions(model, val_obs), val_act).item()
+                score = th.nn.functional.mse_loss(deterministic_actions(model, val_obs), val_act).item()
             else:
                 score = result.train_losses[-1]
         result.validation_losses.append(score)
@@ -241,18 +260,32 @@ class BCRegularizerCallback(BaseCallback):
     improvement from leaving the demonstrated actions where the critic extrapolates badly, the
     collapse seen right after pre-heating. Gradient steps in which the actor's gradients were
     dropped (pre-heating) are left alone, so pre-heating still freezes the actor exactly. For
-    DDPG, TD3 and SAC (deterministic action of the actor). Logs ``train/bc_loss``.
+    DDPG, TD3, SAC and TQC (deterministic action of the actor; TQC's Q is the mean of its first
+    critic's quantiles), Box or Dict observations. Logs ``train/bc_loss``.
+
+    With ``q_filter`` (Nair et al., 2018) the term keeps only the demonstrations the critic rates
+    above the actor's own action, ``Q(s, a_demo) > Q(s, pi(s))`` (first critic), so the actor is
+    not pulled towards demonstrated actions it already beats: the squared error of the others
+    counts as 0 in the batch mean. Logs ``train/q_filter_kept``, the fraction kept.
 
     :param demos: a ``.npz`` path or a recipe dict (collected and cached when missing)
     :param alpha: larger trusts the critic more; ``inf`` switches the term off
     :param batch_size: demonstrations per actor step
+    :param q_filter: apply the BC term only where the critic prefers the demonstrated action
     :param verbose: verbosity level
     """
 
     def __init__(
-        self, demos: str | Path | dict[str, Any] | DemoDataset, alpha: float = 2.5, batch_size: int = 256, verbose: int = 0
+        self,
+        demos: str | Path | dict[str, Any] | DemoDataset,
+        alpha: float = 2.5,
+        batch_size: int = 256,
+        q_filter: bool = False,
+        verbose: int = 0,
     ) -> None:
         super().__init__(verbose)
+        if not isinstance(q_filter, bool):
+            raise TypeError(f"`q_filter` must be a bool, got {q_filter!r}")
         if isinstance(alpha, bool) or not isinstance(alpha, (int, float)) or not alpha > 0:
             raise ValueError(f"`alpha` must be a number > 0, got {alpha!r}")
         if not isinstance(batch_size, int) or batch_size < 1:
@@ -260,49 +293,57 @@ class BCRegularizerCallback(BaseCallback):
         self.demos = demos
         self.alpha = float(alpha)
         self.batch_size = batch_size
+        self.q_filter = q_filter
         self.last_loss: float | None = None
+        self.last_kept: float | None = None
         self._hook: Any = None
 
     def _on_training_start(self) -> None:
         model = self.model
-        if not isinstance(model, (TD3, SAC)):
-            raise TypeError(f"BCRegularizerCallback supports DDPG, TD3 and SAC, got {type(model).__name__}")
+        if not is_off_policy(model):
+            raise TypeError(f"BCRegularizerCallback supports DDPG, TD3, SAC and TQC, got {type(model).__name__}")
         dataset = demos_for_env(load_demos(self.demos), model.get_env(), verbose=self.verbose)
         dataset.check_spaces(model.observation_space, model.action_space)
-        if not isinstance(dataset.observations, np.ndarray):
-            raise TypeError("BCRegularizerCallback supports Box observations; these demonstrations have Dict observations")
-        self._observations = dataset.observations.astype(np.float32)
+        self._n_demos = len(dataset)
+        self._raw = dataset.observations  # normalised at every step with the current statistics
         self._actions = th.as_tensor(_targets(model, dataset.actions.astype(np.float32)), device=model.device)
         self._rng = np.random.default_rng(0)
-        params = list(model.actor.parameters())
+        params = actor_parameters(model)
         if self._hook is not None:
             self._hook.remove()
 
         def add_bc_gradient(optimizer: th.optim.Optimizer, args: Any, kwargs: Any) -> None:
             if all(p.grad is None for p in params) or not np.isfinite(self.alpha):
                 return  # actor frozen (pre-heating) or term off
-            rows = self._rng.integers(0, len(self._observations), size=self.batch_size)
-            observations = self._observations[rows]
+            rows = self._rng.integers(0, self._n_demos, size=self.batch_size)
+            observations = _take(self._raw, rows)
             vec_normalize = model.get_vec_normalize_env()
             if vec_normalize is not None:
-                observations = np.asarray(vec_normalize.normalize_obs(observations), dtype=np.float32)
-            obs = th.as_tensor(observations, device=model.device)
+                observations = vec_normalize.normalize_obs(observations)
+            obs = _as_tensor(_float32(observations), model.device)
+            demo_actions = self._actions[rows]
             with th.enable_grad():
-                actions = _predict_actions(model, obs)
+                actions = deterministic_actions(model, obs)
                 with th.no_grad():
-                    q_scale = model.critic(obs, actions)[0].abs().mean()
-                loss = q_scale / self.alpha * th.nn.functional.mse_loss(actions, self._actions[rows])
+                    q_policy = q_value(model, obs, actions)
+                    q_scale = q_policy.abs().mean()
+                    keep = (q_value(model, obs, demo_actions) > q_policy).float() if self.q_filter else th.ones_like(q_policy)
+                errors = ((actions - demo_actions) ** 2).mean(dim=1, keepdim=True)
+                loss = q_scale / self.alpha * (keep * errors).mean()
                 grads = th.autograd.grad(loss, params, allow_unused=True)
+            self.last_kept = float(keep.mean())
             for parameter, grad in zip(params, grads, strict=True):
                 if grad is not None and parameter.grad is not None:
                     parameter.grad.add_(grad)
             self.last_loss = float(loss.detach())
 
-        self._hook = model.actor.optimizer.register_step_pre_hook(add_bc_gradient)
+        self._hook = actor_optimizer(model).register_step_pre_hook(add_bc_gradient)
 
     def _on_rollout_end(self) -> None:
         if self.last_loss is not None:
             self.logger.record("train/bc_loss", self.last_loss)
+        if self.q_filter and self.last_kept is not None:
+            self.logger.record("train/q_filter_kept", self.last_kept)
 
     def _on_step(self) -> bool:
         return True

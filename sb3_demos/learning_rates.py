@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import math
 
-from stable_baselines3 import SAC, TD3
 from stable_baselines3.common.callbacks import BaseCallback
 from torch.utils.hooks import RemovableHandle
+
+from sb3_demos.actor_critic import actor_optimizer, is_off_policy
 
 
 class ActorLearningRateCallback(BaseCallback):
@@ -45,8 +46,8 @@ class ActorLearningRateCallback(BaseCallback):
         self._hook: RemovableHandle | None = None
 
     def _on_training_start(self) -> None:
-        if not isinstance(self.model, (TD3, SAC)):
-            raise TypeError(f"ActorLearningRateCallback supports DDPG, TD3 and SAC, got {type(self.model).__name__}")
+        if not is_off_policy(self.model):
+            raise TypeError(f"ActorLearningRateCallback supports DDPG, TD3, SAC and TQC, got {type(self.model).__name__}")
         if self._hook is not None:
             self._hook.remove()
 
@@ -54,7 +55,7 @@ class ActorLearningRateCallback(BaseCallback):
             for group in optimizer.param_groups:
                 group["lr"] = self.current_rate()
 
-        self._hook = self.model.actor.optimizer.register_step_pre_hook(set_rate)
+        self._hook = actor_optimizer(self.model).register_step_pre_hook(set_rate)
 
     def current_rate(self) -> float:
         """The actor's rate at the current step (after the warm-up, if any).

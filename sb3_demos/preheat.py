@@ -6,7 +6,6 @@ from collections import deque
 
 import numpy as np
 import torch as th
-from stable_baselines3 import SAC, TD3
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise, VectorizedActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
@@ -28,7 +27,7 @@ class PreheatCallback(BaseCallback):
 
     During pre-heating every gradient step still runs, but a step pre-hook on the actor's
     optimiser drops the actor's gradients, so its parameters stay bitwise unchanged (and so does
-    its optimiser state) whatever SB3 does to the learning rates. For ``SAC`` the entropy
+    its optimiser state) whatever SB3 does to the learning rates. For ``SAC`` and ``TQC`` the entropy
     coefficient is frozen the same way; for ``PPO``/``A2C`` the policy head is frozen and the value
     head trains. The data come from the initialised actor with its exploration noise multiplied
     by ``noise_scale`` (TD3/DDPG ``action_noise``; the ``noise_base`` of
@@ -127,8 +126,9 @@ class PreheatCallback(BaseCallback):
             self._frozen = actor_parameters(model)
             for parameter in self._frozen:
                 parameter.requires_grad_(False)
-        if isinstance(model, SAC) and model.ent_coef_optimizer is not None and model.log_ent_coef is not None:
-            self._hooks.append(drop_gradients_before_step(model.ent_coef_optimizer, [model.log_ent_coef], is_active))
+        ent_coef_optimizer, log_ent_coef = getattr(model, "ent_coef_optimizer", None), getattr(model, "log_ent_coef", None)
+        if ent_coef_optimizer is not None and log_ent_coef is not None:  # SAC, TQC: entropy tuning frozen too
+            self._hooks.append(drop_gradients_before_step(ent_coef_optimizer, [log_ent_coef], is_active))
         self.active = True
         self.end_step = None
         self._scale_noise(self.noise_scale)
@@ -154,7 +154,7 @@ class PreheatCallback(BaseCallback):
             print(f"pre-heating done at step {self.end_step}: the actor trains from now on")
 
     def _plateaued(self) -> bool:
-        key = "train/value_loss" if not isinstance(self.model, (TD3, SAC)) else "train/critic_loss"
+        key = "train/critic_loss" if isinstance(self.model, OffPolicyAlgorithm) else "train/value_loss"
         loss = self.logger.name_to_value.get(key)
         if loss is None:
             return False

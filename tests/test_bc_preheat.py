@@ -172,7 +172,7 @@ def test_actor_learning_rate_survives_sb3_reset(algo: type[BaseAlgorithm]) -> No
     assert set(rates["critic"]) == {1e-3}
     with pytest.raises(ValueError, match="learning_rate"):
         ActorLearningRateCallback(0.0)
-    with pytest.raises(TypeError, match="DDPG, TD3 and SAC"):
+    with pytest.raises(TypeError, match="DDPG, TD3, SAC and TQC"):
         PPO("MlpPolicy", gym.make(ENV_ID), n_steps=64).learn(64, callback=ActorLearningRateCallback(1e-4))
 
 
