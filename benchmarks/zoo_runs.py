@@ -37,6 +37,7 @@ class Run:
     n_timesteps: int
     label: str
     extra: tuple[str, ...] = field(default=())
+    gym_packages: tuple[str, ...] = ("sb3_demos_envs",)
 
     def conf_path(self) -> Path:
         """``conf`` is a file of hyperparams/ or an absolute path (e.g. a generated ablation)."""
@@ -57,7 +58,7 @@ class Run:
     def command(self, root: Path, eval_freq: int) -> list[str]:
         return [
             sys.executable, "-m", "rl_zoo3.train", "--algo", self.algo, "--env", self.env_id,
-            "--gym-packages", "sb3_demos_envs", "--conf-file", str(self.conf_path()),
+            "--gym-packages", *self.gym_packages, "--conf-file", str(self.conf_path()),
             "-n", str(self.n_timesteps), "--seed", str(self.seed), "--eval-freq", str(eval_freq),
             "--eval-episodes", "1", "--n-eval-envs", "1", "--log-folder", str(self.log_folder(root)),
             "--verbose", "0", *self.extra,

@@ -2,6 +2,10 @@
 # ReacherPenaltyGoal-v0 (random targets, sparse reward): the TD3 settings of hyperparams/td3.yml;
 # HER relabels with future goals. FetchReach-v4 (--gym-packages gymnasium_robotics): rl_zoo3's own
 # HER settings for FetchReach (its sac.yml / tqc.yml) with TD3's Gaussian action noise 0.1.
+# FetchPush-v4: rl_zoo3's TQC settings for FetchPush (gamma 0.95, learning rate 1e-3, tau 0.05, HER
+# future 4) made to fit 2 CPU cores: TD3, batch 256 instead of 2048 and net_arch [256, 256] instead
+# of [512, 512, 512] (one gradient step ~10 ms instead of ~500 ms), 50 000 steps instead of 1e6,
+# normalize, 1000 learning starts, noise 0.1; hyperparams/td3_her_demos.yml uses the same.
 ReacherPenaltyGoal-v0:
   n_timesteps: 20000
   policy: "MultiInputPolicy"
@@ -19,7 +23,7 @@ ReacherPenaltyGoal-v0:
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
   policy_kwargs: "dict(net_arch=[256, 256])"
 
-FetchReach-v4:
+FetchReach-v4: &td3-her-fetch
   n_timesteps: !!float 20000
   policy: "MultiInputPolicy"
   buffer_size: 1000000
@@ -33,3 +37,9 @@ FetchReach-v4:
   policy_kwargs: "dict(net_arch=[64, 64])"
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
+
+FetchPush-v4:
+  <<: *td3-her-fetch
+  n_timesteps: !!float 50000
+  tau: 0.05
+  policy_kwargs: "dict(net_arch=[256, 256])"

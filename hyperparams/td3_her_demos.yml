@@ -1,5 +1,4 @@
-# TD3 + HER + demonstrations (Nair et al., 2018, without their BC term and Q-filter, which are not
-# implemented yet): sb3_demos.her_buffers.DemoHerReplayBuffer is SB3's HerReplayBuffer for the
+# TD3 + HER + demonstrations (Nair et al., 2018): sb3_demos.her_buffers.DemoHerReplayBuffer is SB3's HerReplayBuffer for the
 # agent's episodes plus demonstration episodes kept for the whole run, a quarter of every batch
 # (Nair et al. sample 128 of 1024). Demonstrations: 100 episodes of the scripted Fetch expert
 # (`expert: fetch`, action noise 0.1) or of the IK expert on ReacherPenaltyGoal-v0, collected on
@@ -9,7 +8,10 @@
 # FetchReach (its sac.yml / tqc.yml entries: gamma 0.95, learning rate 1e-3, batch 256, 1000
 # learning starts, normalize, net_arch [64, 64], 20 000 steps) with TD3's Gaussian action noise
 # 0.1; the vanilla run is hyperparams/td3_her.yml with the same settings.
-FetchReach-v4:
+# FetchPush-v4: the settings of its hyperparams/td3_her.yml entry (rl_zoo3's TQC settings made to
+# fit 2 CPU cores, same for the vanilla run), plus the demo buffer and Nair et al.'s BC term with
+# the Q-filter on the same demonstrations (sb3_demos.bc.BCRegularizerCallback, q_filter: true).
+FetchReach-v4: &td3-her-demos-fetch
   n_timesteps: !!float 20000
   policy: "MultiInputPolicy"
   buffer_size: 1000000
@@ -36,6 +38,30 @@ FetchReach-v4:
       seed: 0
   callback:
     - sb3_demos.callbacks.DemoBufferCallback
+
+FetchPush-v4:
+  <<: *td3-her-demos-fetch
+  n_timesteps: !!float 50000
+  tau: 0.05
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  replay_buffer_kwargs:
+    goal_selection_strategy: future
+    n_sampled_goal: 4
+    demo_ratio: 0.25
+    relabel_demos: true
+    demos: &push-demos
+      path: demos/FetchPush-v4_fetch_100.npz
+      env_id: FetchPush-v4
+      expert: fetch
+      n_episodes: 100
+      noise_std: 0.1
+      seed: 0
+  callback:
+    - sb3_demos.callbacks.DemoBufferCallback
+    - sb3_demos.bc.BCRegularizerCallback:
+        demos: *push-demos
+        alpha: 2.5
+        q_filter: true
 
 ReacherPenaltyGoal-v0:
   n_timesteps: 20000

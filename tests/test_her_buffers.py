@@ -140,3 +140,21 @@ def test_bad_input_names_the_problem(demos: DemoDataset) -> None:
     box_demos = collect_demos("ReacherPenaltySparse-v0", n_episodes=1, progress_bar=False, verbose=0)
     with pytest.raises(ValueError, match="Box observations, the env has Dict"):
         make(venv, box_demos).load_demos()
+
+
+def test_vec_normalize_applies_to_the_demo_part(demos: DemoDataset) -> None:
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    venv = make_vec_env(ENV_ID)
+    normalize = VecNormalize(venv, norm_reward=False)
+    ours = make(venv, demos, demo_ratio=1.0)
+    fill([ours], venv, 30)
+    normalize.obs_rms["observation"].mean[:] = 0.5  # statistics that visibly change the values
+    normalize.obs_rms["observation"].var[:] = 4.0
+    batch = ours.sample(64, env=normalize)
+    rows = [int(np.flatnonzero((demos.actions == action).all(axis=1))[0]) for action in batch.actions.numpy()]
+    raw = {key: value[rows] for key, value in demos.observations.items()}  # type: ignore[union-attr]
+    expected = normalize.normalize_obs(raw)
+    for key in raw:
+        np.testing.assert_allclose(batch.observations[key].numpy(), expected[key], rtol=1e-6, atol=1e-6)  # type: ignore[index]
+    assert not np.allclose(batch.observations["observation"].numpy(), raw["observation"])
