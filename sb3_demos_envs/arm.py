@@ -155,11 +155,17 @@ class PymunkArm:
             x, y = x - length * math.sin(phi), y + length * math.cos(phi)
 
     def angles(self) -> list[float]:
-        """Relative joint angles, read from the bodies' orientations."""
+        """Relative joint angles, read from the bodies' orientations.
+
+        :return: the relative joint angles (radians)
+        """
         return _relative([_get_angle(body) for body in self.bodies])
 
     def points(self) -> list[tuple[float, float]]:
-        """Positions of every moving joint and of the end effector (the base excluded)."""
+        """Positions of every moving joint and of the end effector (the base excluded).
+
+        :return: ``(x, y)`` of every moving joint, then of the end effector
+        """
         points = [tuple(body.position) for body in self.bodies[1:]]
         tip = self.bodies[-1].local_to_world(self._tip)
         points.append((tip[0], tip[1]))
@@ -181,11 +187,17 @@ class PymunkArm:
         self.set_angles(current)
 
     def zones_touched_by_point(self, point: tuple[float, float]) -> int:
-        """Number of zones containing ``point`` (pymunk point queries)."""
+        """Number of zones containing ``point`` (pymunk point queries).
+
+        :return: the number of zones
+        """
         return sum(zone.point_query(point).distance <= 0.0 for zone in self.zone_shapes)
 
     def zones_touched_by_links(self) -> int:
-        """Number of zones overlapped by any link (pymunk shape queries)."""
+        """Number of zones overlapped by any link (pymunk shape queries).
+
+        :return: the number of zones
+        """
         for body in self.bodies:
             self.space.reindex_shapes_for_body(body)
         touched: set[int] = set()

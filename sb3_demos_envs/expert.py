@@ -131,7 +131,10 @@ class IKExpert:
         self._node_distance = distance
 
     def waypoint(self, end_effector: np.ndarray, target: np.ndarray) -> np.ndarray:
-        """First point of the shortest zone-free route from ``end_effector`` to ``target``."""
+        """First point of the shortest zone-free route from ``end_effector`` to ``target``.
+
+        :return: the next point to head for, world units
+        """
         if not len(self._centres):
             return target
         # obstacles shrink so that neither end point lies inside one (e.g. after a noisy step)
@@ -169,7 +172,10 @@ class IKExpert:
         return q - angles
 
     def act(self, angles: np.ndarray, end_effector: np.ndarray, target: np.ndarray) -> np.ndarray:
-        """Normalised action for one state given in world units."""
+        """Normalised action for one state given in world units.
+
+        :return: the normalised action
+        """
         goal, budget = end_effector, self.max_cartesian_step
         for _ in range(8):  # advance along the planned polyline, past waypoints, up to the budget
             waypoint = self.waypoint(goal, target)
@@ -222,7 +228,10 @@ class IKExpert:
         episode_start: np.ndarray | None = None,
         deterministic: bool = True,
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
-        """Actions for one observation or a batch, SB3-style; the expert is deterministic."""
+        """Actions for one observation or a batch, SB3-style; the expert is deterministic.
+
+        :return: the action(s) in [-1, 1] and ``None`` (no recurrent state)
+        """
         angles, end_effector, target, single = self._parse(observation)
         actions = np.stack([self.act(q, e, t) for q, e, t in zip(angles, end_effector, target, strict=True)])
         return (actions[0] if single else actions), state

@@ -53,6 +53,11 @@ class _FetchExpert:
     """SB3's ``predict`` protocol around :meth:`act` (deterministic; no recurrent state)."""
 
     def act(self, observation: dict[str, np.ndarray]) -> np.ndarray:
+        """The expert's action for a Fetch Dict observation, with or without a batch axis.
+
+        :param observation: the env's Dict observation
+        :return: the action(s) in [-1, 1], float32
+        """
         raise NotImplementedError
 
     def predict(
@@ -83,6 +88,11 @@ class FetchReachExpert(_FetchExpert):
         self.gain = float(gain)
 
     def act(self, observation: dict[str, np.ndarray]) -> np.ndarray:
+        """The expert's action for a Fetch Dict observation, with or without a batch axis.
+
+        :param observation: the env's Dict observation
+        :return: the action(s) in [-1, 1], float32
+        """
         _, grip, goal = _parts(observation)
         return _action(self.gain * (goal - grip), 0.0)
 
@@ -112,6 +122,11 @@ class FetchPushExpert(_FetchExpert):
         self.stop_distance = float(stop_distance)
 
     def act(self, observation: dict[str, np.ndarray]) -> np.ndarray:
+        """The expert's action for a Fetch Dict observation, with or without a batch axis.
+
+        :param observation: the env's Dict observation
+        :return: the action(s) in [-1, 1], float32
+        """
         obs, grip, goal = _parts(observation)
         obj = obs[..., 3:6]
         to_goal = goal[..., :2] - obj[..., :2]
@@ -155,6 +170,11 @@ class FetchPickAndPlaceExpert(_FetchExpert):
         self.grasp_width = (float(grasp_width[0]), float(grasp_width[1]))
 
     def act(self, observation: dict[str, np.ndarray]) -> np.ndarray:
+        """The expert's action for a Fetch Dict observation, with or without a batch axis.
+
+        :param observation: the env's Dict observation
+        :return: the action(s) in [-1, 1], float32
+        """
         obs, grip, goal = _parts(observation)
         obj = obs[..., 3:6]
         fingers = obs[..., 9:11].sum(axis=-1)

@@ -17,7 +17,10 @@ import numpy as np
 
 
 def absolute_angles(angles: np.ndarray) -> np.ndarray:
-    """Absolute link angles ``phi`` from relative joint angles ``q`` (last axis = joints)."""
+    """Absolute link angles ``phi`` from relative joint angles ``q`` (last axis = joints).
+
+    :return: the absolute angles, same shape
+    """
     return np.cumsum(angles, axis=-1)
 
 
@@ -64,6 +67,7 @@ def reach_limits(link_lengths: np.ndarray) -> tuple[float, float]:
     (60.0, 340.0)
     >>> reach_limits(np.array([200.0, 140.0, 100.0]))
     (0.0, 440.0)
+    :return: ``(inner, outer)`` radii
     """
     total = float(np.sum(link_lengths))
     longest = float(np.max(link_lengths))

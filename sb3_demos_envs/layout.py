@@ -91,38 +91,60 @@ class ArenaLayout:
 
     @property
     def n_joints(self) -> int:
+        """The number of joints (links).
+
+        :return: the number of joints
+        """
         return len(self.link_lengths)
 
     @property
     def reach(self) -> tuple[float, float]:
-        """Inner and outer radius of the reachable annulus around the base."""
+        """Inner and outer radius of the reachable annulus around the base.
+
+        :return: ``(inner, outer)`` radii
+        """
         return reach_limits(np.asarray(self.link_lengths))
 
     @property
     def scale(self) -> float:
-        """Length that maps positions to observation units: half the arena side."""
+        """Length that maps positions to observation units: half the arena side.
+
+        :return: the length, world units
+        """
         return self.arena_size / 2.0
 
     def check_target(self, target: object, name: str = "target") -> ArenaPoint:
-        """Validate a target position: a finite pair inside the arena."""
+        """Validate a target position: a finite pair inside the arena.
+
+        :return: the target as a float array of shape ``(2,)``
+        """
         point = _point(target, name)
         if not (0 <= point[0] <= self.arena_size and 0 <= point[1] <= self.arena_size):
             raise ValueError(f"`{name}` {point} lies outside the arena [0, {self.arena_size}]^2")
         return point
 
     def zones_containing(self, point: np.ndarray) -> int:
-        """Number of zones whose closed disc contains ``point`` (shape ``(2,)``)."""
+        """Number of zones whose closed disc contains ``point`` (shape ``(2,)``).
+
+        :return: the number of zones
+        """
         return sum((point[0] - x) ** 2 + (point[1] - y) ** 2 <= r * r for x, y, r in self.zones)
 
     def zones_containing_batch(self, points: np.ndarray) -> np.ndarray:
-        """Vectorised :meth:`zones_containing` for ``points`` of shape ``(..., 2)``."""
+        """Vectorised :meth:`zones_containing` for ``points`` of shape ``(..., 2)``.
+
+        :return: the counts, shape ``(...)``
+        """
         count = np.zeros(points.shape[:-1], dtype=np.int64)
         for x, y, r in self.zones:
             count += (points[..., 0] - x) ** 2 + (points[..., 1] - y) ** 2 <= r * r
         return count
 
     def sample_target(self, rng: np.random.Generator) -> np.ndarray:
-        """A target uniform over the reachable area that lies in the arena and outside every zone."""
+        """A target uniform over the reachable area that lies in the arena and outside every zone.
+
+        :return: the target, world units
+        """
         r_min, r_max = self.reach
         for _ in range(10_000):
             radius = math.sqrt(rng.uniform(r_min**2, r_max**2))

@@ -90,7 +90,10 @@ class ReacherPenaltyGoalEnv(ReacherPenaltyEnv):
         }
 
     def compute_reward(self, achieved_goal: np.ndarray, desired_goal: np.ndarray, info: Any) -> np.ndarray:
-        """Rewards for goals in observation units, shapes ``(2,)`` or ``(batch, 2)``."""
+        """Rewards for goals in observation units, shapes ``(2,)`` or ``(batch, 2)``.
+
+        :return: the rewards, shape ``()`` or ``(batch,)``
+        """
         achieved = np.asarray(achieved_goal, dtype=np.float64)
         desired = np.asarray(desired_goal, dtype=np.float64)
         if achieved.shape != desired.shape or achieved.shape[-1:] != (2,):

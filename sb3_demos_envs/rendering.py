@@ -55,7 +55,10 @@ class ArenaRenderer:
         return round(point[0] * self.zoom), round(self.size - point[1] * self.zoom)
 
     def draw(self, points: Sequence[Sequence[float]], target: Sequence[float]) -> np.ndarray | None:
-        """Draw one frame; ``points`` are the base, the joints and the end effector."""
+        """Draw one frame; ``points`` are the base, the joints and the end effector.
+
+        :return: the frame (``rgb_array``) or ``None`` (``human``)
+        """
         pg = self.pygame
         canvas = self.canvas
         canvas.fill(_BACKGROUND)

@@ -61,10 +61,17 @@ class RewardSpec:
 
     @property
     def term_names(self) -> tuple[str, ...]:
+        """The names of the reward terms, in the order of :meth:`terms`.
+
+        :return: the names of the reward terms
+        """
         return ("distance", "penalty") if self.reward_type == "dense" else ("success", "penalty", "step")
 
     def terms(self, distance: float, n_zones: int) -> dict[str, float]:
-        """Reward terms for one transition (they sum to the reward)."""
+        """Reward terms for one transition (they sum to the reward).
+
+        :return: the named terms
+        """
         if self.reward_type == "dense":
             return {
                 "distance": self.dense_reward_scale / math.sqrt(distance * distance + 1.0),
@@ -77,7 +84,10 @@ class RewardSpec:
         return {"success": 0.0, "penalty": 0.0, "step": self.step_reward}
 
     def batch(self, distance: np.ndarray, n_zones: np.ndarray) -> np.ndarray:
-        """Rewards for arrays of distances and touched-zone counts (same shapes)."""
+        """Rewards for arrays of distances and touched-zone counts (same shapes).
+
+        :return: the rewards, same shape
+        """
         distance = np.asarray(distance, dtype=np.float64)
         n_zones = np.asarray(n_zones)
         if self.reward_type == "dense":
