@@ -54,7 +54,36 @@ def main() -> None:
         f"{args.eval_freq} env steps (seeds 1-{args.seeds}); rl_zoo3's own budget for FetchPush is 1e6 steps "
         f"(TQC), {1e6 / args.n_timesteps:.0f}x this one."
     )
-    write_section("fetch-learning", "## Goal-conditioned manipulation\n\n" + header + "\n\n" + "\n".join(rows))
+    figure = save_figure(runs, ROOT, Path(__file__).resolve().parents[1] / "docs" / "figures" / "fetch_push.png")
+    markdown = "## Goal-conditioned manipulation\n\n" + header + "\n\n" + "\n".join(rows)
+    markdown += f"\n\n![FetchPush-v4: eval success against env steps, both settings](figures/{figure.name})"
+    write_section("fetch-learning", markdown)
+
+
+def save_figure(runs: list[Run], root: Path, path: Path) -> Path:
+    """Eval success against env steps: every seed thin, the mean over seeds thick, per setting."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for (label, conf), color in zip(SETTINGS.items(), ("tab:gray", "tab:blue"), strict=True):
+        curves = [evaluations(run, root) for run in runs if run.conf == conf]
+        for curve in curves:
+            ax.plot(curve["timesteps"], curve["success"], color=color, alpha=0.35, linewidth=1)
+        length = min(len(curve["timesteps"]) for curve in curves)
+        mean = np.mean([curve["success"][:length] for curve in curves], axis=0)
+        ax.plot(curves[0]["timesteps"][:length], mean, color=color, linewidth=2.5, label=f"{label} (mean of {len(curves)})")
+    ax.axhline(0.9, color="black", linestyle=":", linewidth=1)
+    ax.set(xlabel="env steps", ylabel="eval success (20 episodes)", ylim=(-0.03, 1.03), title=ENV_ID)
+    ax.legend(loc="center right", fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
 
 
 if __name__ == "__main__":
