@@ -63,11 +63,12 @@ def jacobian(angles: np.ndarray, link_lengths: np.ndarray) -> np.ndarray:
 def reach_limits(link_lengths: np.ndarray) -> tuple[float, float]:
     """Inner and outer radius of the annulus the end effector can reach around the base.
 
+    :return: ``(inner, outer)`` radii
+
     >>> reach_limits(np.array([200.0, 140.0]))
     (60.0, 340.0)
     >>> reach_limits(np.array([200.0, 140.0, 100.0]))
     (0.0, 440.0)
-    :return: ``(inner, outer)`` radii
     """
     total = float(np.sum(link_lengths))
     longest = float(np.max(link_lengths))
