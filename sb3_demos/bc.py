@@ -85,11 +85,7 @@ def prepare_observations(model: BaseAlgorithm, dataset: DemoDataset, init_vec_no
     :param init_vec_normalize: first update the ``VecNormalize`` statistics with these observations
     :return: float32 observations (a dict of arrays for Dict observations)
     """
-    observations: Observations
-    if isinstance(dataset.observations, dict):
-        observations = {key: value.astype(np.float32) for key, value in dataset.observations.items()}
-    else:
-        observations = dataset.observations.astype(np.float32)
+    observations: Observations = _float32(dataset.observations)
     vec_normalize = model.get_vec_normalize_env()
     if vec_normalize is not None and vec_normalize.norm_obs:
         if init_vec_normalize:

@@ -13,7 +13,7 @@ from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from sb3_demos.collection import load_demos
-from sb3_demos.demos import DemoDataset, scale_actions
+from sb3_demos.demos import DemoDataset, buffer_actions_and_timeouts, check_ratio
 from sb3_demos.wrappers import demos_for_env
 
 
@@ -77,9 +77,9 @@ class DemoReplayBuffer(ReplayBuffer):
             raise ValueError("DemoReplayBuffer does not support `optimize_memory_usage=True`")
         if demos is None:
             raise ValueError("DemoReplayBuffer needs `demos`: a .npz path or a recipe dict")
-        for name, value in (("demo_ratio", demo_ratio), ("demo_ratio_end", demo_ratio_end)):
-            if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= 1):
-                raise ValueError(f"`{name}` must be a number in [0, 1], got {value!r}")
+        check_ratio("demo_ratio", demo_ratio)
+        if demo_ratio_end is not None:
+            check_ratio("demo_ratio_end", demo_ratio_end)
         if not isinstance(demo_ratio_decay_steps, int) or demo_ratio_decay_steps < 0:
             raise ValueError(f"`demo_ratio_decay_steps` must be an integer >= 0, got {demo_ratio_decay_steps!r}")
         if demo_ratio_end is not None and demo_ratio_decay_steps == 0:
@@ -128,11 +128,7 @@ class DemoReplayBuffer(ReplayBuffer):
         dataset.check_spaces(self.observation_space, self.action_space)
         if not isinstance(dataset.observations, np.ndarray) or not isinstance(dataset.next_observations, np.ndarray):
             raise TypeError("DemoReplayBuffer needs demonstrations with Box observations, got Dict observations")
-        low, high = self.action_space.low, self.action_space.high  # type: ignore[attr-defined]
-        scaled_actions = scale_actions(dataset.actions.reshape(len(dataset), -1), low, high)
-        timeouts = dataset.truncated & ~dataset.terminated
-        if not self.handle_timeout_termination:  # then SB3 treats time-limit ends as terminal: same here
-            timeouts = np.zeros_like(timeouts)
+        scaled_actions, timeouts = buffer_actions_and_timeouts(dataset, self.action_space, self.handle_timeout_termination)  # type: ignore[arg-type]
         demo_part = {
             "observations": dataset.observations.reshape(-1, *self.obs_shape),
             "next_observations": dataset.next_observations.reshape(-1, *self.obs_shape),

@@ -304,6 +304,36 @@ class DemoDataset:
         )
 
 
+def buffer_actions_and_timeouts(
+    dataset: DemoDataset, action_space: spaces.Box, handle_timeout_termination: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """Demonstration actions and episode ends as SB3's replay buffers store them.
+
+    :param dataset: the demonstrations
+    :param action_space: the buffer's Box action space
+    :param handle_timeout_termination: the buffer's flag; ``False`` makes time-limit ends terminal, as SB3 does
+    :return: the actions scaled to [-1, 1] (``policy.scale_action``), shape ``(N, action_dim)``, and the
+        timeouts (time-limit ends that bootstrap)
+    """
+    actions = scale_actions(dataset.actions.reshape(len(dataset), -1), action_space.low, action_space.high)
+    timeouts = dataset.truncated & ~dataset.terminated
+    if not handle_timeout_termination:
+        timeouts = np.zeros_like(timeouts)
+    return actions, timeouts
+
+
+def check_ratio(name: str, value: object) -> float:
+    """A ratio argument (``demo_ratio``, ...) as a float in [0, 1], or ``ValueError`` naming it.
+
+    :param name: the argument's name
+    :param value: its value
+    :return: the value as a float
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= 1:
+        raise ValueError(f"`{name}` must be a number in [0, 1], got {value!r}")
+    return float(value)
+
+
 def concatenate_observations(parts: list[Any]) -> Observations:
     """Stack a list of observations (arrays or dicts of arrays) along a new first axis."""
     if isinstance(parts[0], Mapping):

@@ -14,7 +14,7 @@ from stable_baselines3.her.goal_selection_strategy import GoalSelectionStrategy
 from stable_baselines3.her.her_replay_buffer import HerReplayBuffer
 
 from sb3_demos.collection import load_demos
-from sb3_demos.demos import DemoDataset, scale_actions
+from sb3_demos.demos import DemoDataset, buffer_actions_and_timeouts, check_ratio
 
 GOAL_KEYS = ("observation", "achieved_goal", "desired_goal")
 
@@ -81,8 +81,7 @@ class DemoHerReplayBuffer(HerReplayBuffer):
             raise TypeError(f"DemoHerReplayBuffer supports Box action spaces, got {action_space}")
         if demos is None:
             raise ValueError("DemoHerReplayBuffer needs `demos`: a .npz path or a recipe dict")
-        if isinstance(demo_ratio, bool) or not isinstance(demo_ratio, (int, float)) or not 0 <= demo_ratio <= 1:
-            raise ValueError(f"`demo_ratio` must be a number in [0, 1], got {demo_ratio!r}")
+        check_ratio("demo_ratio", demo_ratio)
         if not isinstance(relabel_demos, bool):
             raise TypeError(f"`relabel_demos` must be a bool, got {relabel_demos!r}")
         if not isinstance(n_sampled_goal, int) or isinstance(n_sampled_goal, bool) or n_sampled_goal < 0:
@@ -120,15 +119,12 @@ class DemoHerReplayBuffer(HerReplayBuffer):
         dataset.check_spaces(self.observation_space, self.action_space)
         if not isinstance(dataset.observations, dict) or not isinstance(dataset.next_observations, dict):
             raise TypeError("DemoHerReplayBuffer needs demonstrations with Dict observations")
-        low, high = self.action_space.low, self.action_space.high  # type: ignore[attr-defined]
+        actions, timeouts = buffer_actions_and_timeouts(dataset, self.action_space, self.handle_timeout_termination)  # type: ignore[arg-type]
         dtypes = {key: self.observations[key].dtype for key in self.observations}  # SB3's storage dtypes
         self.demo_observations = {key: dataset.observations[key].astype(dtypes[key]) for key in dtypes}
         self.demo_next_observations = {key: dataset.next_observations[key].astype(dtypes[key]) for key in dtypes}
-        self.demo_actions = scale_actions(dataset.actions.reshape(len(dataset), -1), low, high).astype(np.float32)
+        self.demo_actions = actions.astype(np.float32)
         self.demo_rewards = dataset.rewards.astype(np.float32)
-        timeouts = dataset.truncated & ~dataset.terminated
-        if not self.handle_timeout_termination:
-            timeouts = np.zeros_like(timeouts)
         self.demo_dones = ((dataset.terminated | dataset.truncated) & ~timeouts).astype(np.float32)
         starts = np.flatnonzero(np.r_[True, np.diff(dataset.episode_ids) != 0])
         lengths = np.diff(np.r_[starts, len(dataset)])
