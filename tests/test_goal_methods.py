@@ -131,3 +131,19 @@ def test_dict_demos_of_other_keys_are_rejected() -> None:
     box = collect_demos("ReacherPenaltySparse-v0", n_episodes=1, progress_bar=False, verbose=0)
     with pytest.raises(ValueError, match="Box observations, the env has Dict"):
         behaviour_clone(model, box, progress_bar=False)
+
+
+def test_ppo_bc_and_value_preheat_on_dict_observations(demos: DemoDataset) -> None:
+    from stable_baselines3 import PPO
+
+    model = PPO("MultiInputPolicy", make_vec_env(ENV_ID), n_steps=64, batch_size=32, seed=0, policy_kwargs={"net_arch": [64]})
+    obs = observations(model, demos)
+    with th.no_grad():
+        before = th.nn.functional.mse_loss(deterministic_actions(model, obs), th.as_tensor(demos.actions)).item()
+    behaviour_clone(model, demos, n_epochs=300, batch_size=64, patience=300, progress_bar=False, verbose=0)
+    with th.no_grad():
+        after = th.nn.functional.mse_loss(deterministic_actions(model, obs), th.as_tensor(demos.actions)).item()
+    assert after < 0.3 * before
+    actor = [p.detach().clone() for p in actor_parameters(model)]
+    model.learn(64, callback=PreheatCallback(n_steps=64))
+    assert all(th.equal(a, b) for a, b in zip(actor, actor_parameters(model), strict=True))  # value head only
