@@ -35,13 +35,16 @@ BC: dict[int, dict[str, Any]] = {
 
 
 def success(model: BaseAlgorithm, env_id: str, n_episodes: int) -> float:
+    """Deterministic success over held-out episodes (reset seeds 10 000, 10 001, ...), each run to its end."""
     env = gym.make(env_id)
     results = []
     for episode in range(n_episodes):
         obs, _ = env.reset(seed=10_000 + episode)
-        for _ in range(21):
-            obs, _, _, _, info = env.step(model.predict(obs, deterministic=True)[0])
-        results.append(info["is_success"])
+        done = False
+        while not done:
+            obs, _, terminated, truncated, info = env.step(model.predict(obs, deterministic=True)[0])
+            done = terminated or truncated
+        results.append(bool(info["is_success"]))
     return float(np.mean(results))
 
 

@@ -14,8 +14,8 @@ import time
 
 import gymnasium as gym
 import gymnasium_robotics
-import numpy as np
 import torch as th
+from bc_quality import success
 from report import machine, write_section
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
@@ -24,17 +24,6 @@ from sb3_demos import PreheatCallback, behaviour_clone, collect_demos
 
 gym.register_envs(gymnasium_robotics)
 ENV_ID = "FetchReach-v4"
-
-
-def success(model: PPO, n_episodes: int = 50) -> float:
-    env = gym.make(ENV_ID)
-    results = []
-    for episode in range(n_episodes):
-        observation, _ = env.reset(seed=10_000 + episode)
-        for _ in range(50):
-            observation, _, _, _, info = env.step(model.predict(observation, deterministic=True)[0])
-        results.append(bool(info["is_success"]))
-    return float(np.mean(results))
 
 
 def main() -> None:
@@ -49,11 +38,11 @@ def main() -> None:
         demos = collect_demos(ENV_ID, expert="fetch", n_episodes=100, noise_std=0.1, seed=seed, progress_bar=False, verbose=0)
         env = make_vec_env(ENV_ID, n_envs=1, seed=seed)
         model = PPO("MultiInputPolicy", env, n_steps=1000, batch_size=250, seed=seed, policy_kwargs={"log_std_init": -2.0})
-        untrained = success(model)
+        untrained = success(model, ENV_ID, 50)
         behaviour_clone(model, demos, n_epochs=100, seed=seed, progress_bar=False, verbose=0)
-        cloned = success(model)
+        cloned = success(model, ENV_ID, 50)
         model.learn(args.fine_tune_steps, callback=PreheatCallback(n_steps=1000))
-        tuned = success(model)
+        tuned = success(model, ENV_ID, 50)
         rows.append(f"| {seed} | {untrained:.0%} | {cloned:.0%} | {tuned:.0%} | {time.perf_counter() - start:.0f} s |")
         print(rows[-1], flush=True)
     header = (

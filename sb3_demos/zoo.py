@@ -114,8 +114,8 @@ def make_zoo_model(
             policy = "MultiInputPolicy" if isinstance(probe.observation_space, spaces.Dict) else "MlpPolicy"
             probe.close()
             entry = {"policy": policy, "n_timesteps": 0}
-            source = f"{'no entry for ' + env_id + ' in ' + config if config else 'no shipped ' + algo + '.yml'}: "
-            source += f"{algo.upper()} with SB3's defaults and {policy}"
+            missing = f"no entry for {env_id} in {config}" if config else f"no shipped {algo}.yml"
+            source = f"{missing}: {algo.upper()} with SB3's defaults and {policy}"
         else:
             source = f"hyperparameters of {env_id} from {config}"
         hyperparams, manager.env_wrapper, _, manager.vec_env_wrapper = manager._preprocess_hyperparams(entry)
