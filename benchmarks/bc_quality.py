@@ -34,15 +34,18 @@ BC: dict[int, dict[str, Any]] = {
 }
 
 
-def success(model: BaseAlgorithm, env_id: str, n_episodes: int) -> float:
-    """Deterministic success over held-out episodes (reset seeds 10 000, 10 001, ...), each run to its end."""
+def success(model: BaseAlgorithm, env_id: str, n_episodes: int, first_seed: int = 10_000) -> float:
+    """Deterministic success over held-out episodes (reset seeds ``first_seed``, ``first_seed + 1``, ...), each run
+    to its end; observations normalised with the model's ``VecNormalize`` statistics if it has them."""
     env = gym.make(env_id)
+    normalize = model.get_vec_normalize_env()
     results = []
     for episode in range(n_episodes):
-        obs, _ = env.reset(seed=10_000 + episode)
+        obs, _ = env.reset(seed=first_seed + episode)
         done = False
         while not done:
-            obs, _, terminated, truncated, info = env.step(model.predict(obs, deterministic=True)[0])
+            seen = normalize.normalize_obs(obs) if normalize is not None else obs
+            obs, _, terminated, truncated, info = env.step(model.predict(seen, deterministic=True)[0])
             done = terminated or truncated
         results.append(bool(info["is_success"]))
     return float(np.mean(results))

@@ -6,6 +6,8 @@
 # future 4) made to fit 2 CPU cores: TD3, batch 256 instead of 2048 and net_arch [256, 256] instead
 # of [512, 512, 512] (one gradient step ~10 ms instead of ~500 ms), 50 000 steps instead of 1e6,
 # normalize, 1000 learning starts, noise 0.1; hyperparams/td3_her_demos.yml uses the same.
+# FetchPickAndPlace-v4: the FetchPush-v4 settings (rl_zoo3's TQC settings for both tasks are the
+# same) with 100 000 steps instead of 1e6.
 ReacherPenaltyGoal-v0:
   n_timesteps: 20000
   policy: "MultiInputPolicy"
@@ -41,5 +43,11 @@ FetchReach-v4: &td3-her-fetch
 FetchPush-v4:
   <<: *td3-her-fetch
   n_timesteps: !!float 50000
+  tau: 0.05
+  policy_kwargs: "dict(net_arch=[256, 256])"
+
+FetchPickAndPlace-v4:
+  <<: *td3-her-fetch
+  n_timesteps: !!float 100000
   tau: 0.05
   policy_kwargs: "dict(net_arch=[256, 256])"

@@ -11,6 +11,8 @@
 # FetchPush-v4: the settings of its hyperparams/td3_her.yml entry (rl_zoo3's TQC settings made to
 # fit 2 CPU cores, same for the vanilla run), plus the demo buffer and Nair et al.'s BC term with
 # the Q-filter on the same demonstrations (sb3_demos.bc.BCRegularizerCallback, q_filter: true).
+# FetchPickAndPlace-v4: the FetchPush-v4 entry with its own demonstrations and 100 000 steps (the
+# settings of its hyperparams/td3_her.yml entry).
 FetchReach-v4: &td3-her-demos-fetch
   n_timesteps: !!float 20000
   policy: "MultiInputPolicy"
@@ -60,6 +62,30 @@ FetchPush-v4:
     - sb3_demos.callbacks.DemoBufferCallback
     - sb3_demos.bc.BCRegularizerCallback:
         demos: *push-demos
+        alpha: 2.5
+        q_filter: true
+
+FetchPickAndPlace-v4:
+  <<: *td3-her-demos-fetch
+  n_timesteps: !!float 100000
+  tau: 0.05
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  replay_buffer_kwargs:
+    goal_selection_strategy: future
+    n_sampled_goal: 4
+    demo_ratio: 0.25
+    relabel_demos: true
+    demos: &pick-demos
+      path: demos/FetchPickAndPlace-v4_fetch_100.npz
+      env_id: FetchPickAndPlace-v4
+      expert: fetch
+      n_episodes: 100
+      noise_std: 0.1
+      seed: 0
+  callback:
+    - sb3_demos.callbacks.DemoBufferCallback
+    - sb3_demos.bc.BCRegularizerCallback:
+        demos: *pick-demos
         alpha: 2.5
         q_filter: true
 

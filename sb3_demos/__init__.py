@@ -10,7 +10,8 @@ __version__ = "0.1.0"
 from sb3_demos.bc import BCCallback, BCRegularizerCallback, BCResult, behaviour_clone
 from sb3_demos.buffers import DemoReplayBuffer
 from sb3_demos.callbacks import DemoBufferCallback
-from sb3_demos.collection import DemoRecipe, collect_demos, load_demos
+from sb3_demos.collection import collect_demos
+from sb3_demos.recipes import DemoRecipe, load_demos, save_demos
 from sb3_demos.demos import DemoDataset
 from sb3_demos.experts import ModelExpert, load_expert
 from sb3_demos.her_buffers import DemoHerReplayBuffer
@@ -49,4 +50,5 @@ __all__ = [
     "load_demos",
     "load_expert",
     "make_zoo_model",
+    "save_demos",
 ]

@@ -36,7 +36,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from tqdm.auto import tqdm
 
 from sb3_demos.actor_critic import actor_optimizer, actor_parameters, deterministic_actions, is_off_policy, q_value
-from sb3_demos.collection import load_demos
+from sb3_demos.recipes import load_demos
 from sb3_demos.demos import DemoDataset, Observations
 from sb3_demos.wrappers import demos_for_env
 
@@ -127,7 +127,7 @@ def behaviour_clone(
     """Fit the actor of ``model`` to ``demos`` (see the module docstring) and return the losses.
 
     :param model: a DDPG, TD3, SAC, PPO or A2C model (its env defines the spaces)
-    :param demos: a ``.npz`` path, a recipe dict or a dataset
+    :param demos: a ``.npz`` path, ``minari:<dataset_id>``, a recipe dict or a dataset
     :param n_epochs: maximum number of passes over the training episodes
     :param batch_size: minibatch size
     :param learning_rate: Adam learning rate of the cloning (a fresh optimiser; the model's own
@@ -226,7 +226,7 @@ class BCCallback(BaseCallback):
     ``rl_zoo3.train -i`` (continuing a run) remove it from the YAML: SB3 resets the step counter
     there, so the callback cannot tell a continued run from a new one and would clone again.
 
-    :param demos: a ``.npz`` path or a recipe dict (collected and cached when missing)
+    :param demos: a ``.npz`` path, ``minari:<dataset_id>`` or a recipe dict (collected and cached when missing)
     :param verbose: verbosity level
     :param bc_kwargs: any other argument of :func:`behaviour_clone`
     """
@@ -264,7 +264,7 @@ class BCRegularizerCallback(BaseCallback):
     not pulled towards demonstrated actions it already beats: the squared error of the others
     counts as 0 in the batch mean. Logs ``train/q_filter_kept``, the fraction kept.
 
-    :param demos: a ``.npz`` path or a recipe dict (collected and cached when missing)
+    :param demos: a ``.npz`` path, ``minari:<dataset_id>`` or a recipe dict (collected and cached when missing)
     :param alpha: larger trusts the critic more; ``inf`` switches the term off
     :param batch_size: demonstrations per actor step
     :param q_filter: apply the BC term only where the critic prefers the demonstrated action

@@ -12,7 +12,7 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
-from sb3_demos.collection import load_demos
+from sb3_demos.recipes import load_demos
 from sb3_demos.demos import DemoDataset, buffer_actions_and_timeouts, check_ratio
 from sb3_demos.wrappers import demos_for_env
 
@@ -42,7 +42,7 @@ class DemoReplayBuffer(ReplayBuffer):
     :param n_envs: number of parallel environments
     :param optimize_memory_usage: must be ``False`` (not supported)
     :param handle_timeout_termination: treat time-limit ends as non-terminal, as SB3 does
-    :param demos: a ``.npz`` path, a recipe dict (see :class:`sb3_demos.collection.DemoRecipe`:
+    :param demos: a ``.npz`` path, ``minari:<dataset_id>``, a recipe dict (see :class:`sb3_demos.recipes.DemoRecipe`:
         collected and cached when the file is missing), or a :class:`~sb3_demos.demos.DemoDataset`
     :param demo_ratio: fraction of every batch drawn from the demonstrations, in [0, 1]
     :param demo_ratio_end: if given, the ratio moves linearly from ``demo_ratio`` to this value

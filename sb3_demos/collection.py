@@ -1,4 +1,4 @@
-"""Collect demonstrations from an expert, and the recipes that cache them as files.
+"""Collect demonstrations from an expert (the recipes that cache them are :mod:`sb3_demos.recipes`).
 
 Noise: Gaussian with std ``noise_std`` is added to the expert's action *in normalised units*
 (the action box mapped to [-1, 1], as SB3 scales actions), the result is clipped to [-1, 1] and
@@ -10,17 +10,15 @@ generator from ``seed``, so the same arguments give identical files.
 from __future__ import annotations
 
 import platform
-from dataclasses import asdict, dataclass, field
-from pathlib import Path
-from typing import Any
+from dataclasses import dataclass, field
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
-from filelock import FileLock
 from gymnasium import spaces
 from tqdm.auto import tqdm
 
-from sb3_demos.demos import DemoDataset, bare_env_id, concatenate_observations, describe_space, scale_actions, unscale_actions
+from sb3_demos.demos import DemoDataset, bare_env_id, describe_space, scale_actions, unscale_actions
 from sb3_demos.experts import load_expert
 from sb3_demos.zoo import import_env_packages
 
@@ -39,52 +37,62 @@ def _versions() -> dict[str, str]:
     }
 
 
-def collect_demos(
-    env_id: str,
-    expert: Any = "ik",
-    n_episodes: int = 50,
-    noise_std: float = 0.0,
-    seed: int = 0,
-    env_kwargs: dict[str, Any] | None = None,
-    progress_bar: bool = True,
-    verbose: int = 1,
-) -> DemoDataset:
-    """Run ``expert`` (see :func:`sb3_demos.experts.load_expert`) for ``n_episodes`` and record them.
+_COLUMNS = ("observations", "next_observations", "actions", "rewards", "terminated", "truncated", "episode_ids")
 
-    :param env_id: a registered Gymnasium id with a Box action space (``module:EnvId`` imports
-        ``module`` first); the file records the id without the module prefix
-    :param expert: expert specification or object with ``predict``
-    :param n_episodes: number of episodes
-    :param noise_std: std of the Gaussian action noise, in normalised action units
-    :param seed: seeds the first reset and the noise
-    :param env_kwargs: keyword arguments for ``gym.make``
-    :param progress_bar: show a progress bar over episodes
-    :param verbose: 1 prints a summary when done
-    :return: the demonstrations, with their metadata
-    """
+
+@dataclass
+class _Episodes:
+    """What one collection process recorded: transitions per key, and per-episode outcomes."""
+
+    columns: dict[str, list[Any]] = field(default_factory=lambda: {key: [] for key in _COLUMNS})
+    successes: list[bool] = field(default_factory=list)
+    penalty_episodes: list[bool] = field(default_factory=list)
+    attempted: int = 0
+    has_zones: bool = False
+
+
+def _check_collection_args(n_episodes: Any, noise_std: Any, n_envs: Any) -> None:
     if not isinstance(n_episodes, int) or isinstance(n_episodes, bool) or n_episodes < 1:
         raise ValueError(f"`n_episodes` must be an integer >= 1, got {n_episodes!r}")
     if not isinstance(noise_std, (int, float)) or not np.isfinite(noise_std) or noise_std < 0:
         raise ValueError(f"`noise_std` must be a finite number >= 0, got {noise_std!r}")
-    import_env_packages((), env_id)
-    env_kwargs = dict(env_kwargs or {})
+    if not isinstance(n_envs, int) or isinstance(n_envs, bool) or n_envs < 1:
+        raise ValueError(f"`n_envs` must be an integer >= 1, got {n_envs!r}")
+
+
+def _record(
+    env_id: str,
+    expert: Any,
+    n_episodes: int,
+    noise_std: float,
+    seed: int,
+    env_kwargs: dict[str, Any],
+    expert_kwargs: dict[str, Any] | None,
+    only_successful: bool,
+    gym_packages: tuple[str, ...] = (),
+    progress: Any = None,
+) -> _Episodes:
+    """Run the expert in one env until ``n_episodes`` are kept (all, or the successful ones)."""
+    import_env_packages(gym_packages, env_id)
     env = gym.make(env_id, **env_kwargs)
     action_space = env.action_space
     if not isinstance(action_space, spaces.Box) or not (
         np.isfinite(action_space.low).all() and np.isfinite(action_space.high).all()
     ):
         raise ValueError(f"demonstrations need a bounded Box action space, {env_id} has {action_space}")
-    predictor = load_expert(expert, env)
+    predictor = load_expert(expert, env, expert_kwargs)
     rng = np.random.default_rng(seed)
     low, high = action_space.low.astype(np.float64), action_space.high.astype(np.float64)
-
-    observations, next_observations, actions = [], [], []
-    rewards, terminated, truncated, episode_ids = [], [], [], []
-    successes, penalty_episodes = [], []
-    has_zones = False  # the summary mentions penalty zones only for envs that report them
+    max_attempts = 10 * n_episodes + 100 if only_successful else n_episodes
+    record = _Episodes()
     obs, _ = env.reset(seed=seed)
-    for episode in tqdm(range(n_episodes), desc=f"collecting {env_id}", disable=not progress_bar, unit="episode"):
-        done, touched, info = False, False, dict[str, Any]()
+    while len(record.successes) < n_episodes:
+        if record.attempted == max_attempts:
+            raise ValueError(
+                f"only {len(record.successes)} of {record.attempted} episodes of {env_id} ended in success; "
+                f"--only-successful needs {n_episodes}"
+            )
+        done, touched, info, episode = False, False, dict[str, Any](), dict[str, list[Any]]({key: [] for key in _COLUMNS})
         while not done:
             action, _ = predictor.predict(obs, deterministic=True)
             scaled = scale_actions(action, low, high)
@@ -92,145 +100,186 @@ def collect_demos(
                 scaled = scaled + rng.normal(0.0, noise_std, size=scaled.shape)
             executed = unscale_actions(np.clip(scaled, -1.0, 1.0), low, high).astype(action_space.dtype)
             next_obs, reward, term, trunc, info = env.step(executed)
-            observations.append(obs)
-            next_observations.append(next_obs)
-            actions.append(executed)
-            rewards.append(reward)
-            terminated.append(term)
-            truncated.append(trunc and not term)
-            episode_ids.append(episode)
-            has_zones |= "in_penalty_zone" in info
+            for key, value in zip(_COLUMNS, (obs, next_obs, executed, reward, term, trunc and not term), strict=False):
+                episode[key].append(value)
+            record.has_zones |= "in_penalty_zone" in info
             touched |= bool(info.get("in_penalty_zone", False))
             done = term or trunc
             obs = next_obs
-        successes.append(bool(info.get("is_success", False)))
-        penalty_episodes.append(touched)
+        record.attempted += 1
+        if only_successful and "is_success" not in info:
+            raise ValueError(f"{env_id} reports no `is_success` in its step info: --only-successful cannot tell success")
+        success = bool(info.get("is_success", False))
+        if success or not only_successful:
+            episode["episode_ids"] = [len(record.successes)] * len(episode["actions"])
+            for key in _COLUMNS:
+                record.columns[key].extend(episode[key])
+            record.successes.append(success)
+            record.penalty_episodes.append(touched)
+            if progress is not None:
+                progress.put(1)
         obs, _ = env.reset()
     env.close()
+    return record
 
-    returns = np.bincount(episode_ids, weights=np.asarray(rewards, dtype=np.float64))
-    summary = {
+
+def _record_in_process(kwargs: dict[str, Any]) -> _Episodes:
+    return _record(**kwargs)
+
+
+def collect_demos(
+    env_id: str,
+    expert: Any = "ik",
+    n_episodes: int = 50,
+    noise_std: float = 0.0,
+    seed: int = 0,
+    env_kwargs: dict[str, Any] | None = None,
+    expert_kwargs: dict[str, Any] | None = None,
+    only_successful: bool = False,
+    n_envs: int = 1,
+    gym_packages: tuple[str, ...] | list[str] = (),
+    progress_bar: bool = True,
+    verbose: int = 1,
+) -> DemoDataset:
+    """Run ``expert`` (see :func:`sb3_demos.experts.load_expert`) for ``n_episodes`` and record them.
+
+    With ``n_envs > 1`` the episodes are shared out between ``n_envs`` processes with one env
+    each: process ``i`` collects ``n_episodes // n_envs`` episodes (one more for the first
+    ``n_episodes % n_envs``) with its own seed, ``SeedSequence(seed).spawn(n_envs)[i]``, for its
+    first reset and its noise, and the file holds process 0's episodes first. The same ``seed``
+    and ``n_envs`` give the same file; ``n_envs=1`` seeds the env and the noise with ``seed``
+    itself. An expert object (not a string) must be picklable to go to the processes.
+
+    :param env_id: a registered Gymnasium id with a Box action space (``module:EnvId`` imports
+        ``module`` first); the file records the id without the module prefix
+    :param expert: expert specification or object with ``predict``
+    :param n_episodes: number of episodes kept
+    :param noise_std: std of the Gaussian action noise, in normalised action units
+    :param seed: seeds the first reset and the noise
+    :param env_kwargs: keyword arguments for ``gym.make``
+    :param expert_kwargs: keyword arguments of the expert's class (see :func:`~sb3_demos.experts.load_expert`)
+    :param only_successful: keep only episodes whose last step reports ``info["is_success"]``, and
+        run until ``n_episodes`` are kept (at most ``10 * n_episodes + 100`` tries per process);
+        the summary counts the discarded ones
+    :param n_envs: number of collection processes (one env each)
+    :param gym_packages: modules that register the env id, imported in every process (as rl_zoo3's ``--gym-packages``)
+    :param progress_bar: show a progress bar over episodes
+    :param verbose: 1 prints a summary when done
+    :return: the demonstrations, with their metadata
+    """
+    _check_collection_args(n_episodes, noise_std, n_envs)
+    if not isinstance(only_successful, bool):
+        raise TypeError(f"`only_successful` must be a bool, got {only_successful!r}")
+    gym_packages = tuple(gym_packages)
+    import_env_packages(gym_packages, env_id)
+    env_kwargs = dict(env_kwargs or {})
+    expert_kwargs = dict(expert_kwargs) if expert_kwargs else None
+    env = gym.make(env_id, **env_kwargs)
+    settings = dict(
+        env_id=env_id, expert=expert, noise_std=float(noise_std), env_kwargs=env_kwargs, expert_kwargs=expert_kwargs,
+        only_successful=only_successful, gym_packages=gym_packages,
+    )  # fmt: skip
+    with tqdm(total=n_episodes, desc=f"collecting {env_id}", disable=not progress_bar, unit="episode") as bar:
+        if n_envs == 1:
+            records = [_record(n_episodes=n_episodes, seed=seed, progress=_Bar(bar), **settings)]
+        else:
+            records = _record_in_processes(settings, n_episodes, seed, n_envs, bar)
+    record = _merge(records)
+    columns = record.columns
+    returns = np.bincount(columns["episode_ids"], weights=np.asarray(columns["rewards"], dtype=np.float64))
+    summary: dict[str, Any] = {
         "episodes": n_episodes,
-        "transitions": len(actions),
-        "success_rate": float(np.mean(successes)),
+        "transitions": len(columns["actions"]),
+        "success_rate": float(np.mean(record.successes)),
         "mean_return": float(np.mean(returns)),
         "std_return": float(np.std(returns)),
     }
-    if has_zones:
-        summary["penalty_episodes"] = int(np.sum(penalty_episodes))
-    dataset = DemoDataset(
-        observations=concatenate_observations(observations),
-        actions=np.asarray(actions, dtype=action_space.dtype),
-        rewards=np.asarray(rewards, dtype=np.float32),
-        next_observations=concatenate_observations(next_observations),
-        terminated=np.asarray(terminated, dtype=bool),
-        truncated=np.asarray(truncated, dtype=bool),
-        episode_ids=np.asarray(episode_ids, dtype=np.int64),
-        metadata={
-            "env_id": env.spec.id if env.spec is not None else bare_env_id(env_id),
-            "env_kwargs": env_kwargs,
-            "expert": str(expert),
-            "noise_std": float(noise_std),
-            "seed": seed,
-            "n_episodes": n_episodes,
-            "observation_space": describe_space(env.observation_space),
-            "action_space": {**describe_space(action_space), "low": low.tolist(), "high": high.tolist()},
-            "versions": _versions(),
-            "summary": summary,
-        },
-    )
+    if only_successful:
+        summary["discarded_episodes"] = record.attempted - n_episodes
+    if record.has_zones:
+        summary["penalty_episodes"] = int(np.sum(record.penalty_episodes))
+    action_space = cast(spaces.Box, env.action_space)  # checked by _record
+    metadata: dict[str, Any] = {
+        "env_id": env.spec.id if env.spec is not None else bare_env_id(env_id),
+        "env_kwargs": env_kwargs,
+        "expert": str(expert),
+        "noise_std": float(noise_std),
+        "seed": seed,
+        "n_episodes": n_episodes,
+        "observation_space": describe_space(env.observation_space),
+        "action_space": {**describe_space(action_space), "low": action_space.low.tolist(), "high": action_space.high.tolist()},
+        "versions": _versions(),
+        "summary": summary,
+    }
+    metadata.update({key: value for key, value in _non_default(expert_kwargs, only_successful, n_envs).items()})
+    env.close()
+    dataset = DemoDataset.from_steps(columns, action_space.dtype, metadata)
     if verbose:
         print(
             f"{env_id}: {summary['episodes']} episodes, {summary['transitions']} transitions, "
             f"success rate {summary['success_rate']:.1%}, mean return {summary['mean_return']:.1f} "
             f"+/- {summary['std_return']:.1f}"
-            + (f", {summary['penalty_episodes']} episodes entering a penalty zone" if has_zones else "")
+            + (f", {summary['discarded_episodes']} unsuccessful episodes discarded" if only_successful else "")
+            + (f", {summary['penalty_episodes']} episodes entering a penalty zone" if record.has_zones else "")
         )
     return dataset
 
 
-@dataclass
-class DemoRecipe:
-    """How to make a demonstration file when it is missing (the cache key is the whole recipe).
-
-    :param path: where the file is (or will be) stored, relative to the working directory
-    :param env_id: env the demonstrations come from
-    :param expert: expert specification (see :func:`sb3_demos.experts.load_expert`)
-    :param n_episodes: number of episodes
-    :param noise_std: action noise std, normalised units
-    :param seed: collection seed
-    :param env_kwargs: keyword arguments for ``gym.make``
-    """
-
-    path: str
-    env_id: str
-    expert: str = "ik"
-    n_episodes: int = 1000
-    noise_std: float = 0.1
-    seed: int = 0
-    env_kwargs: dict[str, Any] = field(default_factory=dict)
-
-    @classmethod
-    def from_spec(cls, spec: dict[str, Any]) -> DemoRecipe:
-        """A recipe from a YAML mapping; unknown or missing keys raise ``ValueError``.
-
-        :param spec: the mapping (``path`` and ``env_id`` required)
-        :return: the recipe
-        """
-        known = set(cls.__dataclass_fields__)
-        unknown = set(spec) - known
-        if unknown:
-            raise ValueError(f"unknown demonstration recipe keys {sorted(unknown)}; known: {sorted(known)}")
-        missing = {"path", "env_id"} - set(spec)
-        if missing:
-            raise ValueError(f"a demonstration recipe needs {sorted(missing)}")
-        return cls(**spec)
-
-    def check(self, dataset: DemoDataset) -> None:
-        """Raise ``ValueError`` if a cached file was made from another recipe."""
-        dataset.check_env_id(self.env_id)
-        recorded = dataset.metadata
-        for key in ("expert", "n_episodes", "noise_std", "seed", "env_kwargs"):
-            if recorded.get(key) != getattr(self, key):
-                raise ValueError(
-                    f"{self.path} was collected with {key}={recorded.get(key)!r}, the recipe asks for "
-                    f"{key}={getattr(self, key)!r}; delete the file to collect it again"
-                )
-
-    def load_or_collect(self, progress_bar: bool = True) -> DemoDataset:
-        """The cached file, checked against the recipe, or a new collection saved there.
-
-        A file lock (``<path>.lock``) makes processes that need the same recipe at once wait for
-        the first one's collection instead of collecting it twice; the file itself is written
-        atomically (:meth:`DemoDataset.save`).
-
-        :param progress_bar: show a progress bar while collecting
-        :return: the dataset
-        """
-        path = Path(self.path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with FileLock(f"{path}.lock"):
-            if path.exists():
-                dataset = DemoDataset.load(path)
-                self.check(dataset)
-                return dataset
-            settings = {k: v for k, v in asdict(self).items() if k != "path"}
-            dataset = collect_demos(progress_bar=progress_bar, **settings)
-            dataset.save(path)
-        print(f"saved demonstrations to {path}")
-        return dataset
+# Collection settings recorded in the metadata only when they differ from these (files made before
+# they existed stay valid for recipes that keep the defaults).
+COLLECTION_DEFAULTS: dict[str, Any] = {"expert_kwargs": None, "only_successful": False, "n_envs": 1}
 
 
-def load_demos(spec: str | Path | dict[str, Any] | DemoDataset) -> DemoDataset:
-    """A dataset from a path, a recipe mapping (collected and cached if missing), or a dataset.
+def _non_default(expert_kwargs: dict[str, Any] | None, only_successful: bool, n_envs: int) -> dict[str, Any]:
+    values = {"expert_kwargs": expert_kwargs, "only_successful": only_successful, "n_envs": n_envs}
+    return {key: value for key, value in values.items() if value != COLLECTION_DEFAULTS[key]}
 
-    :param spec: a ``.npz`` path, a :class:`DemoRecipe` mapping or a :class:`~sb3_demos.demos.DemoDataset`
-    :return: the dataset
-    """
-    if isinstance(spec, DemoDataset):
-        return spec
-    if isinstance(spec, (str, Path)):
-        return DemoDataset.load(spec)
-    if isinstance(spec, dict):
-        return DemoRecipe.from_spec(spec).load_or_collect()
-    raise TypeError(f"demonstrations must be a path, a recipe dict or a DemoDataset, got {type(spec).__name__}")
+
+class _Bar:
+    """The ``put`` of a progress queue, for the in-process collection."""
+
+    def __init__(self, bar: Any) -> None:
+        self.bar = bar
+
+    def put(self, n: int) -> None:
+        self.bar.update(n)
+
+
+def _record_in_processes(settings: dict[str, Any], n_episodes: int, seed: int, n_envs: int, bar: Any) -> list[_Episodes]:
+    import multiprocessing
+    import queue
+    from concurrent.futures import ProcessPoolExecutor
+
+    shares = [n_episodes // n_envs + (i < n_episodes % n_envs) for i in range(n_envs)]
+    seeds = [int(child.generate_state(1)[0]) for child in np.random.SeedSequence(seed).spawn(n_envs)]
+    context = multiprocessing.get_context("forkserver")  # workers forked from a fresh process: no torch state
+    with context.Manager() as manager, ProcessPoolExecutor(n_envs, mp_context=context) as pool:
+        progress = manager.Queue()
+        futures = [
+            pool.submit(_record_in_process, {**settings, "n_episodes": share, "seed": s, "progress": progress})
+            for share, s in zip(shares, seeds, strict=True)
+            if share > 0
+        ]
+        while not all(future.done() for future in futures):
+            try:
+                bar.update(progress.get(timeout=0.2))
+            except queue.Empty:
+                pass
+        return [future.result() for future in futures]
+
+
+def _merge(records: list[_Episodes]) -> _Episodes:
+    """One record of several processes' records, in order, episode ids renumbered."""
+    if len(records) == 1:
+        return records[0]
+    merged, offset = _Episodes(), 0
+    for record in records:
+        for key in _COLUMNS:
+            values = record.columns[key]
+            merged.columns[key].extend([i + offset for i in values] if key == "episode_ids" else values)
+        offset += len(record.successes)
+        merged.successes += record.successes
+        merged.penalty_episodes += record.penalty_episodes
+        merged.attempted += record.attempted
+        merged.has_zones |= record.has_zones
+    return merged

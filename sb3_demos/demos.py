@@ -127,6 +127,28 @@ class DemoDataset:
     def n_episodes(self) -> int:
         return int(self.episode_ids[-1]) + 1 if len(self) else 0
 
+    @classmethod
+    def from_steps(cls, steps: Mapping[str, list[Any]], action_dtype: Any, metadata: dict[str, Any]) -> DemoDataset:
+        """A dataset from per-step lists (one entry per transition, keyed by this class's field names).
+
+        :param steps: ``observations``, ``actions``, ``rewards``, ``next_observations``, ``terminated``,
+            ``truncated`` and ``episode_ids``, each a list with one entry per step (observations: arrays
+            or dicts of arrays)
+        :param action_dtype: the action space's dtype
+        :param metadata: the metadata
+        :return: the dataset (rewards float32, ends bool, episode ids int64)
+        """
+        return cls(
+            observations=concatenate_observations(steps["observations"]),
+            actions=np.asarray(steps["actions"], dtype=action_dtype),
+            rewards=np.asarray(steps["rewards"], dtype=np.float32),
+            next_observations=concatenate_observations(steps["next_observations"]),
+            terminated=np.asarray(steps["terminated"], dtype=bool),
+            truncated=np.asarray(steps["truncated"], dtype=bool),
+            episode_ids=np.asarray(steps["episode_ids"], dtype=np.int64),
+            metadata=metadata,
+        )
+
     # -- validation --------------------------------------------------------------------------
     def validate(self) -> None:
         """Check dtypes, lengths, finiteness and episode structure; raise ``ValueError`` if off."""

@@ -106,47 +106,74 @@ class ModelExpert:
         return self.model.predict(observation, state, episode_start, deterministic)
 
 
-def load_expert(spec: Any, env: gym.Env) -> Predictor:
+def load_expert(spec: Any, env: gym.Env, expert_kwargs: dict[str, Any] | None = None) -> Predictor:
     """Resolve ``spec`` (see the module docstring) for ``env``.
 
     :param spec: ``"ik"``, ``"module:attr"``, a model path (optionally ``"algo:path"``) or an object with ``predict``
     :param env: the env the expert acts in (its geometry, spaces and ``VecNormalize`` statistics)
+    :param expert_kwargs: keyword arguments of the expert's class (``IKExpert``, the Fetch experts, or the
+        class / factory of ``module:attr``), e.g. ``{"max_cartesian_step": 20}``; a model file or an
+        object takes none
     :return: an object with SB3's ``predict`` protocol
     """
+    if expert_kwargs is not None and not isinstance(expert_kwargs, dict):
+        raise TypeError(f"`expert_kwargs` must be a dict, got {type(expert_kwargs).__name__}")
+    kwargs = dict(expert_kwargs or {})
     if not isinstance(spec, (str, Path)):
         if hasattr(spec, "predict"):
+            _no_kwargs(kwargs, "an expert object")
             return spec
         raise TypeError(f"an expert must be a string spec or have `predict`, got {type(spec).__name__}")
     text = str(spec)
     if text == "ik":
         from sb3_demos_envs import IKExpert
 
-        return IKExpert(env)
+        return _build(IKExpert, kwargs, text, env)
     if text == "fetch":
         from sb3_demos_envs.fetch_experts import make_fetch_expert
 
         if env.spec is None:
             raise ValueError("the 'fetch' expert is chosen by the env's id, and this env has no spec")
-        return make_fetch_expert(env.spec.id)
+        return _build(make_fetch_expert, kwargs, text, env.spec.id)
     prefix, _, rest = text.partition(":")
-    if prefix in ALGOS and rest:
-        return ModelExpert.load(rest, env=env, algo=prefix)
-    if text.endswith(".zip") or Path(text).is_file():
-        return ModelExpert.load(text, env=env)
+    if (prefix in ALGOS and rest) or text.endswith(".zip") or Path(text).is_file():
+        _no_kwargs(kwargs, "a saved model")
+        return ModelExpert.load(rest, env=env, algo=prefix) if prefix in ALGOS and rest else ModelExpert.load(text, env=env)
     if ":" in text:
-        module_name, attr = text.split(":", 1)
-        try:
-            obj: Any = importlib.import_module(module_name)
-            for part in attr.split("."):
-                obj = getattr(obj, part)
-        except (ImportError, AttributeError) as error:
-            raise ValueError(f"cannot import expert {text!r}: {error}") from error
-        if isinstance(obj, type) or (callable(obj) and not hasattr(obj, "predict")):
-            obj = obj(env)
-        if not hasattr(obj, "predict"):
-            raise TypeError(f"expert {text!r} resolved to {type(obj).__name__}, which has no `predict`")
-        return obj
+        return _import_expert(text, env, kwargs)
     raise ValueError(f"unknown expert {text!r}: use 'ik', 'fetch', 'module:attr' or the path of a saved model (.zip)")
+
+
+def _no_kwargs(kwargs: dict[str, Any], kind: str) -> None:
+    if kwargs:
+        raise ValueError(f"expert_kwargs {sorted(kwargs)} given, but {kind} takes no keyword arguments")
+
+
+def _build(factory: Any, kwargs: dict[str, Any], spec: str, *args: Any) -> Any:
+    try:
+        return factory(*args, **kwargs)
+    except TypeError as error:
+        if kwargs:
+            raise ValueError(f"invalid expert_kwargs {kwargs} for expert {spec!r}: {error}") from error
+        raise
+
+
+def _import_expert(text: str, env: gym.Env, kwargs: dict[str, Any]) -> Predictor:
+    """``module:attr``: an object with ``predict``, or a class / factory called with the env (and ``kwargs``)."""
+    module_name, attr = text.split(":", 1)
+    try:
+        obj: Any = importlib.import_module(module_name)
+        for part in attr.split("."):
+            obj = getattr(obj, part)
+    except (ImportError, AttributeError) as error:
+        raise ValueError(f"cannot import expert {text!r}: {error}") from error
+    if isinstance(obj, type) or (callable(obj) and not hasattr(obj, "predict")):
+        obj = _build(obj, kwargs, text, env)
+    else:
+        _no_kwargs(kwargs, f"the object {text!r}")
+    if not hasattr(obj, "predict"):
+        raise TypeError(f"expert {text!r} resolved to {type(obj).__name__}, which has no `predict`")
+    return obj
 
 
 class _RlZooArgsLoader(yaml.SafeLoader):

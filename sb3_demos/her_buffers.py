@@ -13,7 +13,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from stable_baselines3.her.goal_selection_strategy import GoalSelectionStrategy
 from stable_baselines3.her.her_replay_buffer import HerReplayBuffer
 
-from sb3_demos.collection import load_demos
+from sb3_demos.recipes import load_demos
 from sb3_demos.demos import DemoDataset, buffer_actions_and_timeouts, check_ratio
 
 GOAL_KEYS = ("observation", "achieved_goal", "desired_goal")
@@ -49,7 +49,7 @@ class DemoHerReplayBuffer(HerReplayBuffer):
     :param n_sampled_goal: HER's virtual transitions per real one
     :param goal_selection_strategy: HER's strategy for the online part (``future``, ``final``, ``episode``)
     :param copy_info_dict: pass stored infos to ``compute_reward`` (online part; demos have none)
-    :param demos: a ``.npz`` path, a recipe dict or a :class:`~sb3_demos.demos.DemoDataset` with
+    :param demos: a ``.npz`` path, ``minari:<dataset_id>``, a recipe dict or a :class:`~sb3_demos.demos.DemoDataset` with
         Dict observations of the same keys and shapes
     :param demo_ratio: fraction of every batch drawn from the demonstrations, in [0, 1]
     :param relabel_demos: relabel demonstration samples with ``future`` goals of their episode

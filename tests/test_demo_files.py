@@ -54,7 +54,7 @@ def test_save_is_atomic(small_demos: DemoDataset, tmp_path: Path, monkeypatch: p
 COLLECT = textwrap.dedent(
     """
     import hashlib, sys
-    from sb3_demos.collection import DemoRecipe
+    from sb3_demos.recipes import DemoRecipe
 
     recipe = DemoRecipe(path=sys.argv[1], env_id="ReacherPenaltySparse-v0", n_episodes=40, noise_std=0.1)
     dataset = recipe.load_or_collect(progress_bar=False)

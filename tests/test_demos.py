@@ -11,7 +11,8 @@ from stable_baselines3 import TD3
 
 import sb3_demos_envs
 from sb3_demos.cli import main as cli_main
-from sb3_demos.collection import DemoRecipe, collect_demos, load_demos
+from sb3_demos.collection import collect_demos
+from sb3_demos.recipes import DemoRecipe, load_demos
 from sb3_demos.demos import DemoDataset
 from sb3_demos.experts import ModelExpert, load_expert
 

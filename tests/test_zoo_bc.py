@@ -13,7 +13,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from stable_baselines3 import DDPG, PPO, SAC, TD3
-from test_zoo_integration import run
+from test_zoo_integration import continue_with_rl_zoo3, run
 
 import sb3_demos_envs  # noqa: F401
 from sb3_demos.policies import NoiseBaseActorCriticPolicy
@@ -66,13 +66,7 @@ def test_cli_bc_model_continues_with_rl_zoo3(repo: Path, tmp_path: Path) -> None
     for _ in range(21):
         obs, _, _, _, info = env.step(cloned.predict(obs, deterministic=True)[0])
     assert info["is_success"]
-    run(
-        ["-m", "rl_zoo3.train", "--algo", "td3", "--env", ENV_ID, "--gym-packages", "sb3_demos_envs",
-         "--conf-file", str(repo / "hyperparams" / "td3.yml"), "-i", "bc_td3.zip", "-n", "50", "--seed", "1",
-         "--eval-freq", "-1", "--log-folder", "logs"],
-        tmp_path,
-    )  # fmt: skip
-    continued = TD3.load(tmp_path / "logs" / "td3" / f"{ENV_ID}_1" / f"{ENV_ID}.zip")
+    continued = TD3.load(continue_with_rl_zoo3(repo, tmp_path, "bc_td3.zip", ENV_ID))
     assert continued.num_timesteps == 50
 
 

@@ -25,6 +25,17 @@ def run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
     return result
 
 
+def continue_with_rl_zoo3(repo: Path, cwd: Path, model_file: str, env_id: str, n_timesteps: int = 50) -> Path:
+    """``rl_zoo3.train -i model_file`` (TD3, the shipped td3.yml) for ``n_timesteps``; the saved model's path."""
+    run(
+        ["-m", "rl_zoo3.train", "--algo", "td3", "--env", env_id, "--gym-packages", "sb3_demos_envs",
+         "--conf-file", str(repo / "hyperparams" / "td3.yml"), "-i", model_file, "-n", str(n_timesteps), "--seed", "1",
+         "--eval-freq", "-1", "--log-folder", "logs"],
+        cwd,
+    )  # fmt: skip
+    return cwd / "logs" / "td3" / f"{env_id}_1" / f"{env_id}.zip"
+
+
 def train(repo: Path, cwd: Path, algo: str, env_id: str, conf: str, n_timesteps: int) -> Path:
     run(
         [
