@@ -169,3 +169,14 @@ def test_cli_dagger_model_continues_with_rl_zoo3(repo: Path, tmp_path: Path) -> 
     assert DemoDataset.load(tmp_path / "aggregated.npz").n_episodes == 8
     continued = TD3.load(continue_with_rl_zoo3(repo, tmp_path, "dagger_td3.zip", ENV_ID))
     assert continued.num_timesteps == 50
+
+
+@pytest.mark.parametrize("algo", ["ddpg", "sac"])
+def test_other_off_policy_actors(algo: str, demos: DemoDataset) -> None:
+    from stable_baselines3 import DDPG, SAC
+
+    model = {"ddpg": DDPG, "sac": SAC}[algo]("MlpPolicy", gym.make(ENV_ID), seed=0, policy_kwargs={"net_arch": [32]})
+    before = model.predict(demos.observations[:5], deterministic=True)[0]
+    result = dagger(model, "ik", demos, n_rounds=1, n_episodes_per_round=1, bc_kwargs=FAST_BC, progress_bar=False, verbose=0)
+    assert result.dataset.n_episodes == 4 and len(result.bc_results) == 2
+    assert not np.array_equal(model.predict(demos.observations[:5], deterministic=True)[0], before)

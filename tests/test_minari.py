@@ -184,3 +184,27 @@ def test_cli_collect_convert_info(tmp_path: Path) -> None:
     for args in (("convert", "ik3.npz", "minari:cli/ik-3-v0"), ("info", "minari:cli/unknown-v0")):
         failed = run_cli(*args, cwd=tmp_path)
         assert failed.returncode == 2 and "error:" in failed.stderr and "Traceback" not in failed.stderr, failed.stderr
+
+
+def test_her_demo_buffer_and_bc_take_a_minari_dataset() -> None:
+    """Dict observations from Minari, in the goal-conditioned demo buffer and in behaviour cloning."""
+    from stable_baselines3 import TD3
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from sb3_demos.bc import behaviour_clone
+    from sb3_demos.her_buffers import DemoHerReplayBuffer
+
+    env_id = "ReacherPenaltyGoal-v0"
+    dataset = collect_demos(env_id, n_episodes=3, noise_std=0.1, progress_bar=False, verbose=0)
+    save_demos(dataset, "minari:goal/ik-3-v0")
+    venv = make_vec_env(env_id)
+    buffer = DemoHerReplayBuffer(
+        100, venv.observation_space, venv.action_space, venv, device="cpu", demos="minari:goal/ik-3-v0", demo_ratio=0.5
+    )
+    buffer.load_demos()
+    assert buffer.n_demos == len(dataset)
+    for key, value in dataset.observations.items():
+        np.testing.assert_array_equal(buffer.demo_observations[key], value)
+    model = TD3("MultiInputPolicy", venv, seed=0, policy_kwargs={"net_arch": [32]})
+    result = behaviour_clone(model, "minari:goal/ik-3-v0", n_epochs=3, progress_bar=False, verbose=0)
+    assert result.n_train + result.n_validation == len(dataset)

@@ -1,0 +1,125 @@
+"""RLPD-style critics (Ball et al., 2023, "Efficient Online RL with Offline Data") as a TD3/DDPG policy option.
+
+RLPD's critic changes, without touching TD3's ``train``:
+
+* **LayerNorm** after every hidden layer of every Q-network (``critic_layer_norm``), which keeps
+  the critic from extrapolating wildly on actions far from the data (RLPD's main fix when
+  offline data sit in the buffer);
+* a **critic ensemble** (``n_critics``, TD3's own option; RLPD uses 10), all trained on the same
+  targets;
+* the target is the minimum over a **random subset** of the target critics
+  (``n_target_critics``; RLPD's 2 of 10), drawn anew for every target computation: the target
+  critic returns only that subset, so TD3's ``min`` over "all" target critics is RLPD's min over
+  the subset. The online critics always return every member (each is trained), and the actor's
+  loss stays TD3's ``-Q_1(s, pi(s))``.
+
+The rest of RLPD is configuration: symmetric sampling is the demo buffer with ``demo_ratio: 0.5``
+and the update-to-data ratio is ``gradient_steps`` (see ``hyperparams/td3_rlpd.yml``).
+In a YAML: ``policy: "sb3_demos.critics.RLPDTD3Policy"`` with
+``policy_kwargs: "dict(n_critics=10, critic_layer_norm=True, n_target_critics=2)"``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch as th
+from stable_baselines3.common.policies import ContinuousCritic
+from stable_baselines3.common.preprocessing import get_action_dim
+from stable_baselines3.td3.policies import TD3Policy
+from torch import nn
+
+
+def mlp_with_layer_norm(input_dim: int, net_arch: list[int], activation_fn: type[nn.Module]) -> nn.Sequential:
+    """``Linear -> LayerNorm -> activation`` per hidden layer, then a ``Linear`` to one Q-value.
+
+    :param input_dim: features plus action dimensions
+    :param net_arch: hidden layer sizes
+    :param activation_fn: activation class
+    :return: the Q-network
+    """
+    layers: list[nn.Module] = []
+    size = input_dim
+    for width in net_arch:
+        layers += [nn.Linear(size, width), nn.LayerNorm(width), activation_fn()]
+        size = width
+    layers.append(nn.Linear(size, 1))
+    return nn.Sequential(*layers)
+
+
+class EnsembleCritic(ContinuousCritic):
+    """``ContinuousCritic`` with optional LayerNorm and, for a target critic, a random subset in ``forward``.
+
+    ``target_subset`` (set by :class:`RLPDTD3Policy` on its target critic; ``None`` otherwise) makes
+    ``forward`` return that many randomly chosen members instead of all.
+
+    :param args: ``ContinuousCritic``'s arguments
+    :param layer_norm: LayerNorm after every hidden layer
+    :param kwargs: ``ContinuousCritic``'s keyword arguments (``net_arch``, ``features_dim``, ... by name)
+    """
+
+    def __init__(self, *args: Any, layer_norm: bool = False, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.target_subset: int | None = None
+        if layer_norm:
+            input_dim = int(kwargs["features_dim"]) + get_action_dim(self.action_space)
+            net_arch, activation_fn = kwargs["net_arch"], kwargs.get("activation_fn", nn.ReLU)
+            self.q_networks = []
+            for index in range(self.n_critics):
+                q_net = mlp_with_layer_norm(input_dim, net_arch, activation_fn)
+                self.add_module(f"qf{index}", q_net)  # replaces ContinuousCritic's plain MLP of that name
+                self.q_networks.append(q_net)
+
+    def forward(self, obs: th.Tensor, actions: th.Tensor) -> tuple[th.Tensor, ...]:
+        with th.set_grad_enabled(not self.share_features_extractor):
+            features = self.extract_features(obs, self.features_extractor)
+        qvalue_input = th.cat([features, actions], dim=1)
+        networks = self.q_networks
+        if self.target_subset is not None and self.target_subset < len(networks):
+            chosen = th.randperm(len(networks))[: self.target_subset].tolist()
+            networks = [networks[index] for index in chosen]
+        return tuple(q_net(qvalue_input) for q_net in networks)
+
+
+class RLPDTD3Policy(TD3Policy):
+    """TD3/DDPG policy with RLPD's critics (see the module docstring).
+
+    :param critic_layer_norm: LayerNorm after every hidden layer of the Q-networks
+    :param n_target_critics: size of the random subset of target critics the TD target takes the
+        minimum over, in ``[1, n_critics]`` (``None``: all of them, TD3's rule)
+    :param args: ``TD3Policy``'s arguments (``n_critics`` is the ensemble size)
+    :param kwargs: ``TD3Policy``'s keyword arguments
+    """
+
+    def __init__(self, *args: Any, critic_layer_norm: bool = True, n_target_critics: int | None = 2, **kwargs: Any) -> None:
+        n_critics = kwargs.get("n_critics", 2)
+        if not isinstance(critic_layer_norm, bool):
+            raise TypeError(f"`critic_layer_norm` must be a bool, got {critic_layer_norm!r}")
+        if isinstance(n_critics, bool) or not isinstance(n_critics, int) or n_critics < 2:
+            raise ValueError(f"`n_critics` (the ensemble size) must be an integer >= 2, got {n_critics!r}")
+        if n_target_critics is not None and (
+            isinstance(n_target_critics, bool)
+            or not isinstance(n_target_critics, int)
+            or not 1 <= n_target_critics <= n_critics
+        ):
+            raise ValueError(
+                f"`n_target_critics` must be an integer in [1, n_critics={n_critics}] or None, got {n_target_critics!r}"
+            )
+        self.critic_layer_norm = critic_layer_norm
+        self.n_target_critics = n_target_critics
+        super().__init__(*args, **kwargs)
+
+    def make_critic(self, features_extractor: Any = None) -> EnsembleCritic:
+        critic_kwargs = self._update_features_extractor(self.critic_kwargs, features_extractor)
+        return EnsembleCritic(**critic_kwargs, layer_norm=self.critic_layer_norm).to(self.device)
+
+    def _build(self, lr_schedule: Any) -> None:
+        super()._build(lr_schedule)
+        target = self.critic_target
+        if isinstance(target, EnsembleCritic):
+            target.target_subset = self.n_target_critics
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(critic_layer_norm=self.critic_layer_norm, n_target_critics=self.n_target_critics)
+        return data

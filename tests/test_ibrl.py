@@ -1,0 +1,162 @@
+"""IBRL: the selection against a hand computation, the target actor, cloning at training start, saving, errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+from stable_baselines3 import SAC, TD3
+
+import sb3_demos_envs  # noqa: F401
+from sb3_demos.collection import collect_demos
+from sb3_demos.demos import DemoDataset
+from sb3_demos.ibrl import IBRLCallback, IBRLTD3Policy
+
+ENV_ID = "ReacherPenaltyRandomSparse-v0"
+
+
+@pytest.fixture(scope="module")
+def demos() -> DemoDataset:
+    return collect_demos(ENV_ID, n_episodes=5, noise_std=0.1, progress_bar=False, verbose=0)
+
+
+def linear_model(seed: int = 0) -> TD3:
+    """Actor ``tanh(W o + b)``, two critics ``Q_i = v_i . o + w_i . a`` (no hidden layers): easy to compute by hand."""
+    return TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=seed, policy_kwargs={"net_arch": {"pi": [], "qf": []}})
+
+
+def numpy_selection(obs: np.ndarray, actor: th.nn.Module, il_actor: th.nn.Module, critic: th.nn.Module) -> np.ndarray:
+    def act(module: th.nn.Module) -> np.ndarray:
+        linear = module.mu[0]
+        return np.tanh(obs @ linear.weight.detach().numpy().T + linear.bias.detach().numpy())
+
+    def q_min(actions: np.ndarray) -> np.ndarray:
+        values = []
+        for q_net in critic.q_networks:
+            weight, bias = q_net[0].weight.detach().numpy()[0], q_net[0].bias.detach().numpy()[0]
+            values.append(np.concatenate([obs, actions], axis=1) @ weight + bias)
+        return np.min(values, axis=0)
+
+    rl, il = act(actor), act(il_actor)
+    return np.where((q_min(il) > q_min(rl))[:, None], il, rl)
+
+
+def test_selection_matches_a_hand_computation(demos: DemoDataset) -> None:
+    model = linear_model()
+    policy = model.policy
+    obs = demos.observations[:64]
+    tensor = th.as_tensor(obs)
+    with th.no_grad():
+        np.testing.assert_array_equal(policy._predict(tensor).numpy(), policy.actor(tensor).numpy())  # off until ready
+        plain_target = policy.actor_target(tensor).numpy()
+    generator = th.Generator().manual_seed(1)
+    state = {key: th.randn(value.shape, generator=generator) for key, value in policy.actor.state_dict().items()}
+    policy.set_il_actor(state)
+    with th.no_grad():
+        chosen = policy._predict(tensor).numpy()
+    expected = numpy_selection(obs, policy.actor, policy.il_actor, policy.critic)
+    np.testing.assert_allclose(chosen, expected, rtol=0, atol=1e-6)
+    il = np.tanh(obs @ state["mu.0.weight"].numpy().T + state["mu.0.bias"].numpy())
+    wins = np.isclose(chosen, il, atol=1e-6).all(axis=1)
+    assert 0 < wins.sum() < len(obs)  # both proposals win somewhere: the choice is per state
+    assert policy.ibrl_counts["act"] == [int(wins.sum()), len(obs)]
+    # the target actor selects with the target critics, on its own (target) weights
+    with th.no_grad():
+        target = policy.actor_target(tensor).numpy()
+    np.testing.assert_allclose(
+        target, numpy_selection(obs, policy.actor_target, policy.il_actor, policy.critic_target), atol=1e-6
+    )
+    assert not np.array_equal(target, plain_target)
+    assert policy.ibrl_counts["target"][1] == len(obs)
+    # the target actor is an Actor for SB3: same parameters and keys as the actor, so Polyak updates pair them
+    assert [name for name, _ in policy.actor_target.named_parameters()] == [
+        name for name, _ in policy.actor.named_parameters()
+    ]
+    policy.actor_target.load_state_dict(policy.actor.state_dict())
+
+
+def test_callback_clones_the_il_policy_and_restores_the_rl_actor(demos: DemoDataset, tmp_path: Path) -> None:
+    model = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=0, learning_starts=100, policy_kwargs={"net_arch": [32, 32]})
+    initial = {key: value.clone() for key, value in model.actor.state_dict().items()}
+    model.learn(30, callback=IBRLCallback(demos=demos, n_epochs=20, verbose=0))  # no gradient step before 100
+    policy = model.policy
+    assert bool(policy.il_ready)
+    for key, value in model.actor.state_dict().items():
+        assert th.equal(value, initial[key]) and th.equal(policy.actor_target.state_dict()[key], initial[key])
+    il = {key: value.clone() for key, value in policy.il_actor.state_dict().items()}
+    assert any(not th.equal(il[key], initial[key]) for key in il)
+    assert not any(p.requires_grad for p in policy.il_actor.parameters())
+    model.learn(150, callback=IBRLCallback(demos=demos, n_epochs=20, verbose=0), reset_num_timesteps=False)  # trains
+    assert all(th.equal(value, il[key]) for key, value in policy.il_actor.state_dict().items())  # frozen, not re-cloned
+    assert any(not th.equal(value, initial[key]) for key, value in model.actor.state_dict().items())
+    assert any(not th.equal(value, initial[key]) for key, value in policy.actor_target.state_dict().items())  # Polyak
+    # saved with the model: a loaded model acts the same without the demonstrations
+    model.save(tmp_path / "ibrl.zip")
+    loaded = TD3.load(tmp_path / "ibrl.zip")
+    assert isinstance(loaded.policy, IBRLTD3Policy) and bool(loaded.policy.il_ready)
+    obs = demos.observations[:32]
+    np.testing.assert_array_equal(loaded.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0])
+    # an IL policy from a saved model's actor
+    fresh = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=1, learning_starts=100, policy_kwargs={"net_arch": [32, 32]})
+    fresh.learn(5, callback=IBRLCallback(il_policy=str(tmp_path / "ibrl.zip"), verbose=0))
+    assert all(th.equal(fresh.policy.il_actor.state_dict()[key], value) for key, value in model.actor.state_dict().items())
+
+
+def test_logged_fractions(demos: DemoDataset) -> None:
+    model = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=0, learning_starts=10, policy_kwargs={"net_arch": [32]})
+    callback = IBRLCallback(demos=demos, n_epochs=5, verbose=0)
+    model.learn(40, callback=callback)
+    model.policy.ibrl_counts["act"] = [3, 4]
+    model.policy.ibrl_counts["target"] = [1, 8]
+    callback._on_rollout_end()
+    assert model.logger.name_to_value["train/ibrl_act_il"] == 0.75
+    assert model.logger.name_to_value["train/ibrl_target_il"] == 0.125
+    assert model.policy.ibrl_counts == {"act": [0, 0], "target": [0, 0]}
+
+
+def test_errors_name_the_problem(demos: DemoDataset, tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="exactly one of `demos` and `il_policy`"):
+        IBRLCallback()
+    with pytest.raises(ValueError, match="exactly one of"):
+        IBRLCallback(demos=demos, il_policy="x.zip")
+    with pytest.raises(ValueError, match=r"behaviour-cloning arguments \['n_epochs'\] given with `il_policy`"):
+        IBRLCallback(il_policy="x.zip", n_epochs=3)
+    plain = TD3("MlpPolicy", gym.make(ENV_ID), seed=0)
+    with pytest.raises(TypeError, match=r"needs policy: sb3_demos\.ibrl\.IBRLTD3Policy"):
+        plain.learn(1, callback=IBRLCallback(demos=demos))
+    small = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=0, policy_kwargs={"net_arch": [8]})
+    small.save(tmp_path / "small.zip")
+    other = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=0, policy_kwargs={"net_arch": [32]})
+    with pytest.raises(ValueError, match="do not fit this policy's actor"):
+        other.learn(1, callback=IBRLCallback(il_policy=str(tmp_path / "small.zip")))
+    SAC("MlpPolicy", gym.make(ENV_ID), seed=0).save(tmp_path / "sac.zip")
+    with pytest.raises(TypeError, match="not a TD3/DDPG model"):
+        other.learn(1, callback=IBRLCallback(il_policy=str(tmp_path / "sac.zip")))
+
+
+@pytest.mark.integration
+def test_td3_ibrl_yaml_with_rl_zoo3(repo: Path, seeded_cwd: Path) -> None:
+    from test_zoo_integration import run
+
+    env_id = "ReacherPenaltySparse-v0"
+    result = run(
+        ["-m", "rl_zoo3.train", "--algo", "td3", "--env", env_id, "--gym-packages", "sb3_demos_envs",
+         "--conf-file", str(repo / "hyperparams" / "td3_ibrl.yml"), "-n", "300", "--seed", "1",
+         "--eval-freq", "-1", "--log-folder", "logs"],
+        seeded_cwd,
+    )  # fmt: skip
+    assert "IBRL: IL policy cloned from the demonstrations" in result.stdout
+    assert "ibrl_target_il" in result.stdout
+    model = TD3.load(seeded_cwd / "logs" / "td3" / f"{env_id}_1" / f"{env_id}.zip")
+    assert isinstance(model.policy, IBRLTD3Policy) and bool(model.policy.il_ready)
+    # the cloned IL policy alone solves the fixed-target task (1000 demos): the saved model carries it
+    env = gym.make(env_id)
+    obs, _ = env.reset(seed=0)
+    with th.no_grad():
+        for _ in range(21):
+            action = model.policy.il_actor(th.as_tensor(obs[None])).numpy()[0]
+            obs, _, _, _, info = env.step(action)
+    assert info["is_success"], info["distance"]
