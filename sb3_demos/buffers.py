@@ -3,22 +3,24 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import torch as th
 from gymnasium import spaces
+from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from sb3_demos.recipes import load_demos
 from sb3_demos.demos import DemoDataset, buffer_actions_and_timeouts, check_ratio
+from sb3_demos.priorities import Priorities, check_priority_settings, td_errors
 from sb3_demos.wrappers import demos_for_env
 
 
 class DemoReplayBuffer(ReplayBuffer):
-    """Replay buffer with a separate, permanent demonstration part (DDPGfD without prioritisation).
+    """Replay buffer with a separate, permanent demonstration part (DDPGfD; prioritised replay as an option).
 
     The online part is SB3's FIFO storage, unchanged. The demonstrations live in arrays of their
     own that are never overwritten. Every batch of size ``B`` holds exactly
@@ -51,6 +53,15 @@ class DemoReplayBuffer(ReplayBuffer):
     :param n_steps: n-step returns on both parts (1: plain one-step targets)
     :param gamma: discount of the n-step returns; required when ``n_steps > 1`` (the
         algorithm's ``gamma``), unused otherwise
+    :param prioritized: sample by priority (DDPGfD's prioritised replay with a demonstration
+        bonus, :mod:`sb3_demos.priorities`; needs :class:`~sb3_demos.callbacks.DemoBufferCallback`,
+        which hands the buffer the model whose TD errors set the priorities). With a number as
+        ``demo_ratio`` the share stays fixed and priorities act within each part; with
+        ``demo_ratio=None`` both parts are one prioritised pool and the demonstrations' share
+        follows their priorities (logged as ``train/demo_ratio``)
+    :param priority_alpha: priority exponent (0: uniform)
+    :param priority_eps: added to every ``|delta|``
+    :param priority_eps_demo: added to the demonstrations' priorities on top
     """
 
     def __init__(
@@ -63,11 +74,15 @@ class DemoReplayBuffer(ReplayBuffer):
         optimize_memory_usage: bool = False,
         handle_timeout_termination: bool = True,
         demos: str | Path | dict[str, Any] | DemoDataset | None = None,
-        demo_ratio: float = 0.5,
+        demo_ratio: float | None = 0.5,
         demo_ratio_end: float | None = None,
         demo_ratio_decay_steps: int = 0,
         n_steps: int = 1,
         gamma: float | None = None,
+        prioritized: bool = False,
+        priority_alpha: float = 0.6,
+        priority_eps: float = 1e-3,
+        priority_eps_demo: float = 0.1,
     ) -> None:
         if not isinstance(observation_space, spaces.Box):
             raise TypeError(f"DemoReplayBuffer supports Box observation spaces, got {observation_space}")
@@ -77,7 +92,15 @@ class DemoReplayBuffer(ReplayBuffer):
             raise ValueError("DemoReplayBuffer does not support `optimize_memory_usage=True`")
         if demos is None:
             raise ValueError("DemoReplayBuffer needs `demos`: a .npz path or a recipe dict")
-        check_ratio("demo_ratio", demo_ratio)
+        if not isinstance(prioritized, bool):
+            raise TypeError(f"`prioritized` must be a bool, got {prioritized!r}")
+        if demo_ratio is None and not prioritized:
+            raise ValueError("`demo_ratio=None` (the share set by priorities) needs `prioritized=True`")
+        if demo_ratio is not None:
+            check_ratio("demo_ratio", demo_ratio)
+        elif demo_ratio_end is not None:
+            raise ValueError("`demo_ratio_end` needs a number as `demo_ratio`")
+        check_priority_settings(priority_alpha, priority_eps, priority_eps_demo)
         if demo_ratio_end is not None:
             check_ratio("demo_ratio_end", demo_ratio_end)
         if not isinstance(demo_ratio_decay_steps, int) or demo_ratio_decay_steps < 0:
@@ -98,7 +121,12 @@ class DemoReplayBuffer(ReplayBuffer):
             handle_timeout_termination=handle_timeout_termination,
         )
         self.demos_spec = demos
-        self.demo_ratio = float(demo_ratio)
+        self.demo_ratio = None if demo_ratio is None else float(demo_ratio)
+        self.prioritized = prioritized
+        self.priority_settings = (float(priority_alpha), float(priority_eps), float(priority_eps_demo))
+        self.priorities: Priorities | None = None
+        self._priority_model: BaseAlgorithm | None = None
+        self._last_batch: tuple[np.ndarray, np.ndarray, int, ReplayBufferSamples] | None = None
         self.demo_ratio_end = None if demo_ratio_end is None else float(demo_ratio_end)
         self.demo_ratio_decay_steps = demo_ratio_decay_steps
         self.n_steps = n_steps
@@ -108,6 +136,7 @@ class DemoReplayBuffer(ReplayBuffer):
         self.demo_metadata: dict[str, Any] = {}
         self._demos_loaded = False
         self.last_n_demo_samples = 0
+        self.last_demo_share = 0.0
 
     # -- demonstrations ----------------------------------------------------------------------
     def load_demos(self, env: VecEnv | None = None) -> None:
@@ -144,6 +173,21 @@ class DemoReplayBuffer(ReplayBuffer):
         self.n_demos = len(dataset)
         self.demo_metadata = dataset.metadata
         self._demos_loaded = True
+        if self.prioritized:
+            self.priorities = Priorities(self.buffer_size, self.n_envs, self.n_demos, *self.priority_settings)
+
+    def set_priority_model(self, model: BaseAlgorithm) -> None:
+        """The model whose TD errors set the priorities (``prioritized``; ``DemoBufferCallback`` calls it).
+
+        :param model: TD3, DDPG or SAC
+        """
+        self._priority_model = model
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_priority_model"] = None  # the model is saved on its own; the callback attaches it again
+        state["_last_batch"] = None
+        return state
 
     def demo_part(self, name: str) -> np.ndarray:
         """The stored demonstrations of one field (``observations``, ``actions``, ...), env column 0.
@@ -156,8 +200,10 @@ class DemoReplayBuffer(ReplayBuffer):
     def current_demo_ratio(self) -> float:
         """The demo share of the next batch (after the decay schedule, if any).
 
-        :return: a ratio in [0, 1]
+        :return: a ratio in [0, 1] (``demo_ratio=None``: the share in the last batch)
         """
+        if self.demo_ratio is None:
+            return self.last_demo_share
         if self.demo_ratio_end is None:
             return self.demo_ratio
         progress = min(1.0, self.n_added / self.demo_ratio_decay_steps)
@@ -182,14 +228,19 @@ class DemoReplayBuffer(ReplayBuffer):
             )
         super().add(obs, next_obs, action, reward, done, infos)
         self.n_added += self.n_envs
+        if self.priorities is not None:
+            self.priorities.added((self.pos - 1) % self.buffer_size)
 
     def sample(self, batch_size: int, env: VecNormalize | None = None) -> ReplayBufferSamples:
         self.load_demos()
         online_size = self.buffer_size if self.full else self.pos
+        if self.priorities is not None:
+            return self._prioritized_sample(batch_size, online_size, env)
         n_demo = batch_size if online_size == 0 else round(self.current_demo_ratio() * batch_size)
         if n_demo > 0 and self.n_demos == 0:
             raise ValueError("the demonstration part is empty")
         self.last_n_demo_samples = n_demo
+        self.last_demo_share = n_demo / batch_size
         n_online = batch_size - n_demo
         # uniform rows of both parts from one draw of the global generator (seeded by SB3);
         # cheaper than two np.random.randint calls, which dominate the cost of a small batch
@@ -202,14 +253,54 @@ class DemoReplayBuffer(ReplayBuffer):
             return self._get_samples(rows, env=env)  # SB3's own one-step gather
         return self._get_n_step_samples(rows, n_online, env)
 
-    def _get_n_step_samples(self, rows: np.ndarray, n_online: int, env: VecNormalize | None) -> ReplayBufferSamples:
+    def _prioritized_sample(self, batch_size: int, online_size: int, env: VecNormalize | None) -> ReplayBufferSamples:
+        """Update the last batch's priorities from its TD errors, then draw a batch by priority."""
+        priorities = cast(Priorities, self.priorities)
+        if self._priority_model is None:
+            raise ValueError(
+                "a prioritized DemoReplayBuffer needs the model's TD errors: add sb3_demos.callbacks.DemoBufferCallback "
+                "to the callbacks (or call buffer.set_priority_model(model))"
+            )
+        if self._last_batch is not None:
+            rows, cols, n_online, samples = self._last_batch
+            priorities.update(rows, cols, n_online, td_errors(self._priority_model, samples), self.buffer_size)
+        fixed = None
+        if self.demo_ratio is not None:
+            fixed = batch_size if online_size == 0 else round(self.current_demo_ratio() * batch_size)
+        rows, cols, n_online = priorities.sample(batch_size, online_size, fixed)
+        rows[n_online:] += self.buffer_size
+        self.last_n_demo_samples = batch_size - n_online
+        self.last_demo_share = self.last_n_demo_samples / batch_size
+        if self.n_steps == 1:
+            samples = self._gather(rows, cols, env)
+        else:
+            samples = self._get_n_step_samples(rows, n_online, env, cols=cols)
+        self._last_batch = (rows, cols, n_online, samples)
+        return samples
+
+    def _gather(self, rows: np.ndarray, cols: np.ndarray, env: VecNormalize | None) -> ReplayBufferSamples:
+        """SB3's one-step ``_get_samples`` with given env columns."""
+        dones = self.dones[rows, cols] * (1 - self.timeouts[rows, cols])
+        data = (
+            self._normalize_obs(self.observations[rows, cols, :], env),  # type: ignore[arg-type]
+            self.actions[rows, cols, :],
+            self._normalize_obs(self.next_observations[rows, cols, :], env),  # type: ignore[arg-type]
+            dones.reshape(-1, 1),
+            self._normalize_reward(self.rewards[rows, cols].reshape(-1, 1), env),
+        )
+        return ReplayBufferSamples(*tuple(map(self.to_torch, data)))  # type: ignore[arg-type]
+
+    def _get_n_step_samples(
+        self, rows: np.ndarray, n_online: int, env: VecNormalize | None, cols: np.ndarray | None = None
+    ) -> ReplayBufferSamples:
         """n-step returns, as SB3's ``NStepReplayBuffer`` computes them, on both parts.
 
         Online windows wrap around the FIFO and stop at the newest transition; demonstration
         windows stop at their episode's end, which always lies inside the demo rows.
         """
         gamma = float(self.gamma or 0.0)  # set (checked in __init__) whenever n_steps > 1
-        cols = np.random.randint(0, self.n_envs, size=len(rows))
+        if cols is None:
+            cols = np.random.randint(0, self.n_envs, size=len(rows))
         steps = np.arange(self.n_steps)
         window = rows[:, None] + steps
         window[:n_online] %= self.buffer_size

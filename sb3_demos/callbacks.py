@@ -54,6 +54,8 @@ class DemoBufferCallback(BaseCallback):
         if buffer_n_steps > 1 and getattr(buffer, "gamma", None) != model_gamma:
             raise ValueError(f"the algorithm has gamma={model_gamma} but its {name} gamma={getattr(buffer, 'gamma', None)}")
         buffer.load_demos(self.training_env)
+        if isinstance(buffer, DemoReplayBuffer) and buffer.prioritized:
+            buffer.set_priority_model(self.model)
         spec = self.training_env.get_attr("spec", [0])[0]
         recorded = buffer.demo_metadata.get("env_id")
         if spec is not None and recorded is not None and bare_env_id(recorded) != bare_env_id(spec.id):
