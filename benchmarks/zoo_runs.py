@@ -116,9 +116,12 @@ def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2) -> str
     def one(run: Run) -> tuple[Run, int, float]:
         t0 = time.perf_counter()
         result = subprocess.run(run.command(root, eval_freq), cwd=root, env=env, capture_output=True, text=True)
+        seconds = time.perf_counter() - t0
         if result.returncode != 0:
             print(result.stderr[-2000:], file=sys.stderr)
-        return run, result.returncode, time.perf_counter() - t0
+        else:  # kept beside the run: its wall time, for reports that need it later
+            (run.log_folder(root) / "wall_seconds.txt").write_text(f"{seconds:.1f}\n")
+        return run, result.returncode, seconds
 
     with ThreadPoolExecutor(n_jobs) as pool:
         futures = [pool.submit(one, run) for run in todo]

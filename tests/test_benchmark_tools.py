@@ -189,3 +189,40 @@ def test_residual_settings_change_only_what_they_name(tmp_path: Path) -> None:
         assert all(settings[key] == value for key, value in changes.items())
         assert settings["env_wrapper"][0][WRAPPER] == {**d_reference["env_wrapper"][0][WRAPPER], **wrapper_changes}
     assert len(d_labels) == len(D_VARIANTS) and not d_labels & labels
+
+
+def test_beyond_ddpgfd_cells_change_only_the_recipe_and_the_budget(tmp_path: Path) -> None:
+    import yaml
+    from beyond_ddpgfd import ENV_ID, METHODS, REGIMES, regime_recipe, variant
+    from zoo_runs import shipped_settings
+
+    def strip(settings: object) -> object:  # every recipe replaced by a marker
+        if isinstance(settings, dict):
+            if "path" in settings and "env_id" in settings:
+                return "RECIPE"
+            return {key: strip(value) for key, value in settings.items() if key != "n_timesteps"}
+        if isinstance(settings, list):
+            return [strip(value) for value in settings]
+        return settings
+
+    for method, (_, conf) in METHODS.items():
+        shipped = shipped_settings(conf, ENV_ID)
+        for regime in REGIMES:
+            cell = yaml.safe_load(Path(variant(tmp_path, method, regime, 1234)).read_text())[ENV_ID]
+            assert cell["n_timesteps"] == 1234 and strip(cell) == strip(shipped), (method, regime)
+            recipes: list[dict] = []
+
+            def collect(node: object, found: list[dict] = recipes) -> None:
+                if isinstance(node, dict):
+                    if "path" in node and "env_id" in node:
+                        found.append(node)
+                    else:
+                        for value in node.values():
+                            collect(value)
+                elif isinstance(node, list):
+                    for value in node:
+                        collect(value)
+
+            collect(cell)
+            assert recipes and all(recipe == regime_recipe(regime) for recipe in recipes), (method, regime)
+    assert regime_recipe("R3")["expert_kwargs"] == {"max_cartesian_step": 20} and regime_recipe("R2")["n_episodes"] == 50

@@ -1,0 +1,207 @@
+"""Random targets: beyond DDPGfD. IBRL, RLPD-style critics, prioritised replay and the Q-filter in three demo regimes.
+
+    python benchmarks/beyond_ddpgfd.py [--seeds 5] [--regimes R1 R2 R3] [--methods ddpgfd ibrl ...] [--n-jobs 2]
+
+``ReacherPenaltyRandomSparse-v0``, TD3, 10 000 env steps, every method from its shipped YAML
+(the entry of this id) with only the demonstration recipe and the budget changed:
+
+* R1: 1000 IK demonstrations, action noise 0.1 (the shipped recipe);
+* R2: 50 IK demonstrations, noise 0.1;
+* R3: 1000 demonstrations of a slow demonstrator, the IK expert with ``max_cartesian_step=20``
+  (px per step; noise 0.1): too slow for far targets.
+
+Methods: vanilla TD3 (``td3.yml``, once: it uses no demonstrations), DDPGfD (``td3_ddpgfd.yml``),
+BC + pre-heating (``td3_bc.yml``), DDPGfD + Q-filtered BC term (``td3_ddpgfd_qfilter.yml``), IBRL
+(``td3_ibrl.yml``), RLPD-style (``td3_rlpd.yml``), prioritised replay (``td3_ddpgfd_per.yml``).
+Checkpoints every 1000 steps are evaluated afterwards on 200 fixed episodes (reset seeds 10 000
+..); the final model on 1000 held-out episodes (reset seeds 20 000 ..); the demonstrator's own
+success on the held-out episodes is measured beside each regime. Per cell: IQM over seeds with a
+95% bootstrap interval, the steps and wall seconds to the first checkpoint >= 0.9, the lowest
+checkpoint after it. Resumable: finished runs and their evaluations are kept under
+``benchmarks/results/beyond_ddpgfd``. ``--smoke`` runs a tiny budget into a scratch folder (to
+check the pipeline), without writing the report.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from report import machine, write_section
+from stats import bootstrap_ci, iqm
+from zoo_runs import Run, run_all, shipped_settings, write_variant
+
+ENV_ID = "ReacherPenaltyRandomSparse-v0"
+ROOT = Path(__file__).resolve().parent / "results" / "beyond_ddpgfd"
+REGIMES: dict[str, dict[str, Any]] = {
+    "R1": {"n_episodes": 1000},
+    "R2": {"n_episodes": 50},
+    "R3": {"n_episodes": 1000, "expert_kwargs": {"max_cartesian_step": 20}},
+}
+METHODS = {
+    "ddpgfd": ("DDPGfD", "td3_ddpgfd.yml"),
+    "bc_preheat": ("BC + pre-heating", "td3_bc.yml"),
+    "qfilter": ("DDPGfD + Q-filter", "td3_ddpgfd_qfilter.yml"),
+    "ibrl": ("IBRL", "td3_ibrl.yml"),
+    "rlpd": ("RLPD-style", "td3_rlpd.yml"),
+    "prioritized": ("prioritised (DDPGfD PER)", "td3_ddpgfd_per.yml"),
+}
+FIXED_SEED, HELD_OUT_SEED = 10_000, 20_000
+
+
+def regime_recipe(regime: str) -> dict[str, Any]:
+    """The demonstration recipe of a regime (noise 0.1, collection seed 0, the IK expert)."""
+    settings = REGIMES[regime]
+    recipe = {"path": f"demos/{ENV_ID}_{regime}.npz", "env_id": ENV_ID, "expert": "ik", "noise_std": 0.1, "seed": 0}
+    return {**recipe, **settings}
+
+
+def with_recipe(settings: Any, recipe: dict[str, Any]) -> Any:
+    """``settings`` with every demonstration recipe (a mapping with ``path`` and ``env_id``) replaced by ``recipe``."""
+    if isinstance(settings, dict):
+        if "path" in settings and "env_id" in settings:
+            return dict(recipe)
+        return {key: with_recipe(value, recipe) for key, value in settings.items()}
+    if isinstance(settings, list):
+        return [with_recipe(value, recipe) for value in settings]
+    return settings
+
+
+def variant(root: Path, method: str, regime: str, n_timesteps: int) -> str:
+    """The YAML of one cell: the shipped entry with the regime's recipe and the budget."""
+    settings = with_recipe(shipped_settings(METHODS[method][1], ENV_ID), regime_recipe(regime))
+    settings["n_timesteps"] = n_timesteps
+    return write_variant(root / "yaml" / f"{regime}_{method}.yml", ENV_ID, settings)
+
+
+def success(model: Any, first_seed: int, n_episodes: int) -> float:
+    import gymnasium as gym
+
+    import sb3_demos_envs  # noqa: F401
+
+    env = gym.make(ENV_ID)
+    results = []
+    for episode in range(n_episodes):
+        obs, _ = env.reset(seed=first_seed + episode)
+        done = False
+        while not done:
+            obs, _, terminated, truncated, info = env.step(model.predict(obs, deterministic=True)[0])
+            done = terminated or truncated
+        results.append(bool(info["is_success"]))
+    return float(np.mean(results))
+
+
+def evaluate(run: Run, root: Path, checkpoints: list[int], n_fixed: int, n_held_out: int) -> dict[str, Any]:
+    """Checkpoint curve and held-out success of a finished run (cached beside it)."""
+    cache = run.log_folder(root) / "evaluation.json"
+    if cache.exists():
+        return dict(json.loads(cache.read_text()))
+    from stable_baselines3 import TD3
+
+    curve = [success(TD3.load(run.run_dir(root) / f"rl_model_{step}_steps.zip"), FIXED_SEED, n_fixed) for step in checkpoints]
+    final = TD3.load(run.run_dir(root) / f"{ENV_ID}.zip")
+    wall = run.log_folder(root) / "wall_seconds.txt"
+    result = {
+        "curve": curve,
+        "final_fixed": success(final, FIXED_SEED, n_fixed),
+        "held_out": success(final, HELD_OUT_SEED, n_held_out),
+        "wall_seconds": float(wall.read_text()) if wall.exists() else float("nan"),
+    }
+    cache.write_text(json.dumps(result))
+    return result
+
+
+def demonstrator_success(regime: str, n_episodes: int) -> float:
+    """The regime's demonstrator without noise on the held-out episodes."""
+    import gymnasium as gym
+
+    import sb3_demos_envs  # noqa: F401
+    from sb3_demos.experts import load_expert
+
+    env = gym.make(ENV_ID)
+    expert = load_expert("ik", env, REGIMES[regime].get("expert_kwargs"))
+    return success(expert, HELD_OUT_SEED, n_episodes)
+
+
+def cell_row(label: str, results: list[dict[str, Any]], checkpoints: list[int]) -> str:
+    held_out = np.array([r["held_out"] for r in results])
+    low, high = bootstrap_ci(held_out, iqm) if len(held_out) > 1 else (held_out[0], held_out[0])
+    firsts, lows, walls = [], [], []
+    for r in results:
+        reached = [i for i, value in enumerate(r["curve"]) if value >= 0.9]
+        if reached:
+            firsts.append(checkpoints[reached[0]])
+            walls.append(r["wall_seconds"] * checkpoints[reached[0]] / checkpoints[-1])
+            lows.append(min(r["curve"][reached[0] :]))
+    cells = [label, str(len(results)), f"{iqm(held_out):.3f} [{low:.3f}, {high:.3f}]"]
+    if firsts:
+        cells += [f"{np.median(firsts):.0f} ({len(firsts)}/{len(results)})", f"{np.median(walls):.0f} s", f"{min(lows):.3f}"]
+    else:
+        cells += [f"not reached (0/{len(results)})", "-", "-"]
+    return "| " + " | ".join(cells) + " |"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--regimes", nargs="+", choices=sorted(REGIMES), default=sorted(REGIMES))
+    parser.add_argument("--methods", nargs="+", choices=["vanilla", *METHODS], default=["vanilla", *METHODS])
+    parser.add_argument("--n-jobs", type=int, default=2)
+    parser.add_argument("--smoke", action="store_true", help="300 steps, 1 seed, 5 evaluation episodes, scratch folder")
+    args = parser.parse_args()
+    n_timesteps, save_freq, n_fixed, n_held_out = (300, 100, 5, 5) if args.smoke else (10_000, 1000, 200, 1000)
+    root = Path("/tmp/beyond_ddpgfd_smoke") if args.smoke else ROOT
+    seeds = range(1, 2 if args.smoke else args.seeds + 1)
+    checkpoints = list(range(save_freq, n_timesteps + 1, save_freq))
+    extra = ("--save-freq", str(save_freq))
+    cells: dict[tuple[str, str], list[Run]] = {}
+    if "vanilla" in args.methods:
+        conf = _vanilla(root, n_timesteps)
+        cells[("-", "vanilla")] = [Run("td3", ENV_ID, conf, s, n_timesteps, "vanilla", extra) for s in seeds]
+    for regime in args.regimes:
+        for method in (m for m in args.methods if m != "vanilla"):
+            conf = variant(root, method, regime, n_timesteps)
+            cells[(regime, method)] = [Run("td3", ENV_ID, conf, s, n_timesteps, f"{regime}-{method}", extra) for s in seeds]
+    start = time.perf_counter()
+    note = run_all([run for runs in cells.values() for run in runs], root, eval_freq=-1, n_jobs=args.n_jobs)
+    results = {key: [evaluate(run, root, checkpoints, n_fixed, n_held_out) for run in runs] for key, runs in cells.items()}
+    if args.smoke:
+        print(json.dumps({f"{k[0]} {k[1]}": [r["held_out"] for r in v] for k, v in results.items()}))
+        return
+    header = (
+        f"Command: `python benchmarks/beyond_ddpgfd.py --seeds {args.seeds}` ({machine()}; {note}; evaluations "
+        f"{time.perf_counter() - start:.0f} s in all). `{ENV_ID}`, TD3, {n_timesteps} env steps, seeds 1-{args.seeds}."
+    )
+    rows = [header, ""]
+    for regime in ["-", *args.regimes]:
+        keys = [key for key in cells if key[0] == regime]
+        if not keys:
+            continue
+        title = "no demonstrations" if regime == "-" else f"{regime}: {_describe(regime)}"
+        if regime != "-":
+            title += f"; the demonstrator without noise: {demonstrator_success(regime, n_held_out):.1%} held out"
+        rows += [f"**{title}**", "", "| method | seeds | held-out success, IQM [95% CI] | first >= 0.9 (steps, median) "
+                 "| wall s to it (median) | lowest after it |", "|---|---|---|---|---|---|"]  # fmt: skip
+        rows += [cell_row("vanilla" if key[1] == "vanilla" else METHODS[key[1]][0], results[key], checkpoints) for key in keys]
+        rows.append("")
+    write_section("beyond-ddpgfd", "## Random targets: beyond DDPGfD\n\n" + "\n".join(rows))
+
+
+def _vanilla(root: Path, n_timesteps: int) -> str:
+    settings = shipped_settings("td3.yml", ENV_ID)
+    settings["n_timesteps"] = n_timesteps
+    return write_variant(root / "yaml" / "vanilla.yml", ENV_ID, settings)
+
+
+def _describe(regime: str) -> str:
+    recipe = regime_recipe(regime)
+    slow = f", expert_kwargs {recipe['expert_kwargs']}" if "expert_kwargs" in recipe else ""
+    return f"{recipe['n_episodes']} IK demonstrations, noise 0.1{slow}"
+
+
+if __name__ == "__main__":
+    main()
