@@ -34,11 +34,12 @@ BC: dict[int, dict[str, Any]] = {
 }
 
 
-def success(model: BaseAlgorithm, env_id: str, n_episodes: int, first_seed: int = 10_000) -> float:
+def success(model: BaseAlgorithm | Any, env_id: str, n_episodes: int, first_seed: int = 10_000) -> float:
     """Deterministic success over held-out episodes (reset seeds ``first_seed``, ``first_seed + 1``, ...), each run
-    to its end; observations normalised with the model's ``VecNormalize`` statistics if it has them."""
+    to its end; observations normalised with the model's ``VecNormalize`` statistics if it has them. ``model``
+    may be any object with SB3's ``predict`` (an expert)."""
     env = gym.make(env_id)
-    normalize = model.get_vec_normalize_env()
+    normalize = model.get_vec_normalize_env() if hasattr(model, "get_vec_normalize_env") else None
     results = []
     for episode in range(n_episodes):
         obs, _ = env.reset(seed=first_seed + episode)

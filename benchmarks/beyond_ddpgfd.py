@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from bc_quality import success
 from report import machine, write_section
 from stats import bootstrap_ci, iqm
 from zoo_runs import Run, run_all, shipped_settings, write_variant
@@ -78,23 +79,6 @@ def variant(root: Path, method: str, regime: str, n_timesteps: int) -> str:
     return write_variant(root / "yaml" / f"{regime}_{method}.yml", ENV_ID, settings)
 
 
-def success(model: Any, first_seed: int, n_episodes: int) -> float:
-    import gymnasium as gym
-
-    import sb3_demos_envs  # noqa: F401
-
-    env = gym.make(ENV_ID)
-    results = []
-    for episode in range(n_episodes):
-        obs, _ = env.reset(seed=first_seed + episode)
-        done = False
-        while not done:
-            obs, _, terminated, truncated, info = env.step(model.predict(obs, deterministic=True)[0])
-            done = terminated or truncated
-        results.append(bool(info["is_success"]))
-    return float(np.mean(results))
-
-
 def evaluate(run: Run, root: Path, checkpoints: list[int], n_fixed: int, n_held_out: int) -> dict[str, Any]:
     """Checkpoint curve and held-out success of a finished run (cached beside it)."""
     cache = run.log_folder(root) / "evaluation.json"
@@ -102,13 +86,16 @@ def evaluate(run: Run, root: Path, checkpoints: list[int], n_fixed: int, n_held_
         return dict(json.loads(cache.read_text()))
     from stable_baselines3 import TD3
 
-    curve = [success(TD3.load(run.run_dir(root) / f"rl_model_{step}_steps.zip"), FIXED_SEED, n_fixed) for step in checkpoints]
+    curve = [
+        success(TD3.load(run.run_dir(root) / f"rl_model_{step}_steps.zip"), ENV_ID, n_fixed, FIXED_SEED)
+        for step in checkpoints
+    ]
     final = TD3.load(run.run_dir(root) / f"{ENV_ID}.zip")
     wall = run.log_folder(root) / "wall_seconds.txt"
     result = {
         "curve": curve,
-        "final_fixed": success(final, FIXED_SEED, n_fixed),
-        "held_out": success(final, HELD_OUT_SEED, n_held_out),
+        "final_fixed": success(final, ENV_ID, n_fixed, FIXED_SEED),
+        "held_out": success(final, ENV_ID, n_held_out, HELD_OUT_SEED),
         "wall_seconds": float(wall.read_text()) if wall.exists() else float("nan"),
     }
     cache.write_text(json.dumps(result))
@@ -124,7 +111,7 @@ def demonstrator_success(regime: str, n_episodes: int) -> float:
 
     env = gym.make(ENV_ID)
     expert = load_expert("ik", env, REGIMES[regime].get("expert_kwargs"))
-    return success(expert, HELD_OUT_SEED, n_episodes)
+    return success(expert, ENV_ID, n_episodes, HELD_OUT_SEED)
 
 
 def cell_row(label: str, results: list[dict[str, Any]], checkpoints: list[int]) -> str:

@@ -102,17 +102,7 @@ def one_run(env_id: str, name: str, seed: int) -> dict[str, Any]:
 def expert_success(env_id: str) -> float:
     import gymnasium as gym
 
-    env = gym.make(env_id)
-    expert = load_expert(EXPERT[env_id], env)
-    results = []
-    for episode in range(HELD_OUT[env_id]):
-        obs, _ = env.reset(seed=FIRST_SEED + episode)
-        done = False
-        while not done:
-            obs, _, terminated, truncated, info = env.step(expert.predict(obs, deterministic=True)[0])
-            done = terminated or truncated
-        results.append(bool(info["is_success"]))
-    return float(np.mean(results))
+    return success(load_expert(EXPERT[env_id], gym.make(env_id)), env_id, HELD_OUT[env_id], first_seed=FIRST_SEED)
 
 
 def main() -> None:
