@@ -39,3 +39,35 @@ def test_fetch_reach_her_demos_collects_trains_saves_and_enjoys(repo: Path, tmp_
          "-f", "logs", "-n", "60", "--no-render"],
         tmp_path,
     )  # fmt: skip
+
+
+@pytest.mark.parametrize("algo", ["sac", "tqc"])
+def test_sac_and_tqc_her_demo_yamls(algo: str, repo: Path, tmp_path: Path) -> None:
+    """The SAC and TQC entries train with the same buffer and demonstrations as TD3's."""
+    run(
+        ["-m", "rl_zoo3.train", "--algo", algo, "--env", ENV_ID, "--gym-packages", "gymnasium_robotics",
+         "--conf-file", str(repo / "hyperparams" / f"{algo}_her_demos.yml"), "-n", "200", "--seed", "1",
+         "--hyperparams", "learning_starts:100", "--eval-freq", "-1", "--save-replay-buffer", "--log-folder", "logs"],
+        tmp_path,
+    )  # fmt: skip
+    with (tmp_path / "logs" / algo / f"{ENV_ID}_1" / "replay_buffer.pkl").open("rb") as file:
+        buffer = pickle.load(file)
+    assert isinstance(buffer, DemoHerReplayBuffer) and buffer.n_demos == 5000 and buffer.demo_ratio == 0.25
+
+
+@pytest.mark.parametrize("algo", ["td3", "sac", "tqc"])
+def test_vanilla_and_demo_her_yamls_differ_only_in_the_demo_parts(algo: str, repo: Path) -> None:
+    import yaml
+
+    demo_only = {"replay_buffer_class", "replay_buffer_kwargs", "callback"}
+    vanilla = yaml.safe_load((repo / "hyperparams" / f"{algo}_her.yml").read_text())
+    with_demos = yaml.safe_load((repo / "hyperparams" / f"{algo}_her_demos.yml").read_text())
+    assert (
+        set(vanilla) == set(with_demos) == {"ReacherPenaltyGoal-v0", "FetchReach-v4", "FetchPush-v4", "FetchPickAndPlace-v4"}
+    )
+    for env_id, settings in vanilla.items():
+        assert {k: v for k, v in settings.items() if k not in demo_only} == {
+            k: v for k, v in with_demos[env_id].items() if k not in demo_only
+        }, env_id
+        assert settings["replay_buffer_class"] == "HerReplayBuffer"
+        assert with_demos[env_id]["replay_buffer_kwargs"]["demos"]["env_id"] == env_id
