@@ -19,8 +19,13 @@ from sb3_demos.learning_rates import ActorLearningRateCallback
 from sb3_demos.policies import (
     NoiseBaseActorCriticPolicy,
     ResidualActorCriticPolicy,
+    ResidualMultiInputActorCriticPolicy,
+    ResidualMultiInputSACPolicy,
+    ResidualMultiInputTD3Policy,
+    ResidualMultiInputTQCPolicy,
     ResidualSACPolicy,
     ResidualTD3Policy,
+    ResidualTQCPolicy,
 )
 from sb3_demos.preheat import PreheatCallback
 from sb3_demos.wrappers import ResidualActionWrapper, demos_for_env
@@ -41,8 +46,13 @@ __all__ = [
     "PreheatCallback",
     "ResidualActionWrapper",
     "ResidualActorCriticPolicy",
+    "ResidualMultiInputActorCriticPolicy",
+    "ResidualMultiInputSACPolicy",
+    "ResidualMultiInputTD3Policy",
+    "ResidualMultiInputTQCPolicy",
     "ResidualSACPolicy",
     "ResidualTD3Policy",
+    "ResidualTQCPolicy",
     "__version__",
     "behaviour_clone",
     "collect_demos",

@@ -14,6 +14,7 @@ from stable_baselines3.her.goal_selection_strategy import GoalSelectionStrategy
 from stable_baselines3.her.her_replay_buffer import HerReplayBuffer
 
 from sb3_demos.recipes import load_demos
+from sb3_demos.wrappers import ResidualActionWrapper
 from sb3_demos.demos import DemoDataset, buffer_actions_and_timeouts, check_ratio
 
 GOAL_KEYS = ("observation", "achieved_goal", "desired_goal")
@@ -111,10 +112,18 @@ class DemoHerReplayBuffer(HerReplayBuffer):
     def load_demos(self, env: VecEnv | None = None) -> None:
         """Load (or collect) the demonstrations now; idempotent.
 
-        :param env: unused (the Box buffer's signature: residual wrappers do not apply to goal envs)
+        :param env: the training env (default: the buffer's own); a
+            :class:`~sb3_demos.wrappers.ResidualActionWrapper` env is refused (HER relabelling changes the
+            base action a residual is relative to)
         """
         if self._demos_loaded:
             return
+        target = env if env is not None else self.env
+        if target is not None and target.env_is_wrapped(ResidualActionWrapper)[0]:
+            raise ValueError(
+                "DemoHerReplayBuffer on a ResidualActionWrapper env: HER relabels goals, which changes the base action "
+                "every stored residual action is relative to; use a plain buffer (DictReplayBuffer) with residual policies"
+            )
         dataset = load_demos(self.demos_spec)
         dataset.check_spaces(self.observation_space, self.action_space)
         if not isinstance(dataset.observations, dict) or not isinstance(dataset.next_observations, dict):

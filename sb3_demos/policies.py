@@ -1,4 +1,8 @@
-"""Policies: PPO/A2C with a noise base (``std = noise_base + exp(log_std)``), and zero-initialised residual policies."""
+"""Policies: PPO/A2C with a noise base (``std = noise_base + exp(log_std)``), and zero-initialised residual policies.
+
+Residual policies exist for TD3/DDPG, SAC, TQC (sb3-contrib) and PPO/A2C, each also as a
+``MultiInput`` version for Dict observations (CombinedExtractor, as SB3's ``MultiInputPolicy``).
+"""
 
 from __future__ import annotations
 
@@ -6,8 +10,10 @@ from typing import Any
 
 import torch as th
 from gymnasium import spaces
+from sb3_contrib.tqc.policies import TQCPolicy
 from stable_baselines3.common.distributions import DiagGaussianDistribution
 from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.torch_layers import CombinedExtractor
 from stable_baselines3.sac.policies import SACPolicy
 from stable_baselines3.td3.policies import TD3Policy
 from torch.distributions import Normal
@@ -125,3 +131,43 @@ class ResidualActorCriticPolicy(NoiseBaseActorCriticPolicy):
     def _build(self, lr_schedule: Any) -> None:
         super()._build(lr_schedule)
         _zero_last_linear(self.action_net)
+
+
+class ResidualTQCPolicy(TQCPolicy):
+    """TQC policy whose Gaussian mean layer starts at zero (the log-std layer is unchanged); see :class:`ResidualTD3Policy`."""
+
+    def _build(self, lr_schedule: Any) -> None:
+        super()._build(lr_schedule)
+        _zero_last_linear(self.actor.mu)
+
+
+def _multi_input(kwargs: dict[str, Any]) -> dict[str, Any]:
+    return {"features_extractor_class": CombinedExtractor, **kwargs}
+
+
+class ResidualMultiInputTD3Policy(ResidualTD3Policy):
+    """:class:`ResidualTD3Policy` for Dict observations (SB3's ``MultiInputPolicy`` extractor)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **_multi_input(kwargs))
+
+
+class ResidualMultiInputSACPolicy(ResidualSACPolicy):
+    """:class:`ResidualSACPolicy` for Dict observations."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **_multi_input(kwargs))
+
+
+class ResidualMultiInputTQCPolicy(ResidualTQCPolicy):
+    """:class:`ResidualTQCPolicy` for Dict observations."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **_multi_input(kwargs))
+
+
+class ResidualMultiInputActorCriticPolicy(ResidualActorCriticPolicy):
+    """:class:`ResidualActorCriticPolicy` for Dict observations."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **_multi_input(kwargs))

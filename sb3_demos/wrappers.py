@@ -28,6 +28,11 @@ class ResidualActionWrapper(gym.Wrapper):
     no noise, the agent reproduces the base exactly. ``info`` gets ``base_action`` and
     ``residual_action``.
 
+    Dict observations work too (the base acts on the Dict; use the ``ResidualMultiInput*Policy``
+    classes), but not with HER: relabelling a goal changes ``base(s)``, the action the stored
+    residual is relative to, so the relabelled transitions would be wrong (this package's HER demo
+    buffer refuses a residual env; SB3's ``HerReplayBuffer`` cannot tell).
+
     ``observe_base_action`` (default off) appends the base action to a Box observation. It is off
     because the base acts on the observation alone, so its action adds no information the policy
     could not compute, while it changes the observation space (a base-free model and its
@@ -78,7 +83,7 @@ class ResidualActionWrapper(gym.Wrapper):
     def residual_actions(self, observations: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, int]:
         """Absolute (env) actions expressed as this wrapper's residual actions.
 
-        :param observations: raw observations, batched (the base acts on them)
+        :param observations: raw observations, batched (an array or a dict of arrays; the base acts on them)
         :param actions: the absolute actions taken there, in env units
         :return: the residual actions ``clip((a - base(s)) / residual_scale, -1, 1)`` as float32,
             and the number of transitions where clipping changed the result
@@ -135,8 +140,6 @@ def demos_for_env(dataset: DemoDataset, env: VecEnv | None, verbose: int = 1) ->
         raise ValueError(
             "demonstrations cannot be used on a ResidualActionWrapper with observe_base_action=True (the observation changes)"
         )
-    if not isinstance(dataset.observations, np.ndarray):
-        raise TypeError("residual demonstrations need Box observations (ResidualActionWrapper's base acts on arrays)")
     actions, n_clipped = env.env_method("residual_actions", dataset.observations, dataset.actions, indices=[0])[0]
     base, scale = env.get_attr("base_spec", [0])[0], env.get_attr("residual_scale", [0])[0]
     if verbose:
