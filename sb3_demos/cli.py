@@ -103,6 +103,26 @@ def _build_parser() -> argparse.ArgumentParser:
     dagger.add_argument("--gym-packages", nargs="+", default=[], help="modules that register env ids (as rl_zoo3)")
     dagger.add_argument("--no-progress-bar", action="store_true")
 
+    tune = commands.add_parser("tune", help="rl_zoo3's Optuna optimisation with the demonstration knobs added")
+    tune.add_argument("--algo", required=True, help="rl_zoo3 algorithm name")
+    tune.add_argument("--env", required=True, help="Gymnasium env id")
+    tune.add_argument("--conf-file", default=None, help="rl_zoo3 hyperparameter file; default: the shipped {algo}.yml")
+    tune.add_argument("-n", "--n-timesteps", type=int, default=0, help="steps per trial (0: the YAML's n_timesteps)")
+    tune.add_argument("--n-trials", type=int, default=10, help="trials of this worker")
+    tune.add_argument("--max-total-trials", type=int, default=None, help="stop when the study has this many (all workers)")
+    tune.add_argument("--n-jobs", type=int, default=1, help="trials run in parallel threads by this worker")
+    tune.add_argument("--sampler", choices=["random", "tpe", "skopt", "cmaes"], default="tpe")
+    tune.add_argument("--pruner", choices=["halving", "median", "none"], default="median")
+    tune.add_argument("--n-startup-trials", type=int, default=0)
+    tune.add_argument("--n-evaluations", type=int, default=2, help="evaluations per trial (for the pruner)")
+    tune.add_argument("--eval-episodes", type=int, default=5)
+    tune.add_argument("--storage", default=None, help="sqlite:///study.db, postgresql://..., or a journal file *.log")
+    tune.add_argument("--study-name", default=None, help="needed with --storage: workers sharing it share the trials")
+    tune.add_argument("--knob", nargs="*", default=[], help="name=value | name=low:high | name=off (sb3_demos.tuning)")
+    tune.add_argument("--log-folder", default="logs")
+    tune.add_argument("--seed", type=int, default=0)
+    tune.add_argument("--gym-packages", nargs="+", default=[], help="modules that register env ids (as rl_zoo3)")
+
     shipped = commands.add_parser("hyperparams", help="print the installed path of a shipped rl_zoo3 YAML (or list them)")
     shipped.add_argument("name", nargs="?", help="e.g. td3_ddpgfd; without it, list the shipped names")
     return parser
@@ -122,6 +142,8 @@ def main(argv: list[str] | None = None) -> None:
             _info(args)
         elif args.command == "dagger":
             _dagger(args)
+        elif args.command == "tune":
+            _tune(args)
         elif args.command == "hyperparams":
             _hyperparams(args)
     except (ValueError, FileNotFoundError) as error:
@@ -232,6 +254,48 @@ def _save_vec_normalize(model: Any, output: str, env_id: str) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
         vec_normalize.save(str(path))
         print(f"saved its VecNormalize statistics (initialised from the demonstrations) to {path}")
+
+
+def _tune(args: argparse.Namespace) -> None:
+    from sb3_demos.tuning import DemoExperimentManager, check_storage, parse_knob
+    from sb3_demos.zoo import default_conf_file, import_env_packages
+
+    knobs = dict(parse_knob(text) for text in args.knob)
+    if args.storage is not None:
+        if args.study_name is None:
+            raise ValueError("--storage needs --study-name (the workers that share it share the study)")
+        check_storage(args.storage)
+    import_env_packages(args.gym_packages, args.env)
+    config = args.conf_file if args.conf_file is not None else default_conf_file(args.algo)
+    if config is None:
+        raise ValueError(f"no shipped {args.algo}.yml: give --conf-file")
+    if str(config).endswith((".yml", ".yaml")) and not Path(config).is_file():
+        raise ValueError(f"the hyperparameter file {config} does not exist")
+    manager = DemoExperimentManager(
+        args,
+        args.algo,
+        args.env,
+        args.log_folder,
+        n_timesteps=args.n_timesteps,
+        n_eval_episodes=args.eval_episodes,
+        optimize_hyperparameters=True,
+        storage=args.storage,
+        study_name=args.study_name,
+        n_trials=args.n_trials,
+        max_total_trials=args.max_total_trials,
+        n_jobs=args.n_jobs,
+        sampler=args.sampler,
+        pruner=args.pruner,
+        n_startup_trials=args.n_startup_trials,
+        n_evaluations=args.n_evaluations,
+        seed=args.seed,
+        config=str(config),
+        no_optim_plots=True,
+        knobs=knobs,
+    )
+    manager.setup_experiment()  # reads the YAML and checks the knobs; no model when optimising
+    print(f"demonstration knobs: {manager.search_space or 'none (the entry uses no demonstration method)'}")
+    manager.hyperparameters_optimization()
 
 
 def _hyperparams(args: argparse.Namespace) -> None:
