@@ -39,6 +39,19 @@ def test_fetch_reach_her_demos_collects_trains_saves_and_enjoys(repo: Path, tmp_
          "-f", "logs", "-n", "60", "--no-render"],
         tmp_path,
     )  # fmt: skip
+    # continued with -i: rl_zoo3 loads the pickled buffer beside the model, demo part intact, online part kept
+    first_run = tmp_path / "logs" / "td3" / f"{ENV_ID}_1"
+    run(
+        ["-m", "rl_zoo3.train", "--algo", "td3", "--env", ENV_ID, "--gym-packages", "gymnasium_robotics",
+         "--conf-file", str(repo / "hyperparams" / "td3_her_demos.yml"), "-i", str(first_run / f"{ENV_ID}.zip"),
+         "-n", "100", "--seed", "2", "--eval-freq", "-1", "--save-replay-buffer", "--log-folder", "logs"],
+        tmp_path,
+    )  # fmt: skip
+    with (tmp_path / "logs" / "td3" / f"{ENV_ID}_2" / "replay_buffer.pkl").open("rb") as file:
+        continued = pickle.load(file)
+    assert isinstance(continued, DemoHerReplayBuffer) and continued.n_demos == 5000 and continued.pos == 400
+    for key in ("observation", "achieved_goal", "desired_goal"):
+        np.testing.assert_array_equal(continued.demo_observations[key], buffer.demo_observations[key])
 
 
 @pytest.mark.parametrize("algo", ["sac", "tqc"])
