@@ -248,16 +248,24 @@ def _from_yaml(name: str, value: Any) -> Any:
 
 
 def check_storage(storage: str) -> None:
-    """``ValueError`` before any trial if an Optuna storage cannot be used.
+    """``ValueError`` before any trial if an Optuna storage cannot be used (after a few tries, 7.5 s in all).
 
     :param storage: an SQLAlchemy URL (``sqlite:///study.db``, ``postgresql://user@host/db``) or a
         journal file ending with ``.log``
     """
     if storage.endswith(".log"):
         return
+    import time
+
     import optuna
 
-    try:
-        optuna.storages.RDBStorage(storage)
-    except Exception as error:  # SQLAlchemy raises its own error types, one per driver
-        raise ValueError(f"cannot use the Optuna storage {storage!r}: {type(error).__name__}: {error}") from error
+    for attempt in range(5):
+        try:
+            optuna.storages.RDBStorage(storage)
+            return
+        except Exception as error:  # SQLAlchemy raises its own error types, one per driver
+            # workers started together on a new database race to create its tables: the loser's
+            # IntegrityError goes away once the winner is done
+            if attempt == 4:
+                raise ValueError(f"cannot use the Optuna storage {storage!r}: {type(error).__name__}: {error}") from error
+            time.sleep(0.5 * (attempt + 1))

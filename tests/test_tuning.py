@@ -11,6 +11,7 @@ import tempfile
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import optuna
 import pytest
@@ -202,3 +203,29 @@ def test_stock_rl_zoo3_optimize_still_works(seeded_cwd: Path) -> None:
     (trial,) = optuna.load_study(study_name="stock", storage=f"sqlite:///{seeded_cwd}/stock.db").trials
     assert "learning_rate" in trial.params and "demo_ratio" not in trial.params  # rl_zoo3's own space, nothing added
     assert list((seeded_cwd / "logs" / "td3").glob("report_*.csv"))
+
+
+def _check(url: str, results: Any) -> None:
+    from sb3_demos.tuning import check_storage
+
+    try:
+        check_storage(url)
+        results.put("ok")
+    except ValueError as error:
+        results.put(str(error))
+
+
+def test_workers_starting_together_on_a_new_sqlite_file(tmp_path: Path) -> None:
+    """Both create the schema at once; without retries one of them failed on 7 of 30 tries here."""
+    import multiprocessing
+
+    context = multiprocessing.get_context("fork")
+    for attempt in range(5):
+        url = f"sqlite:///{tmp_path}/race{attempt}.db"
+        results = context.Queue()
+        workers = [context.Process(target=_check, args=(url, results)) for _ in range(2)]
+        for worker in workers:
+            worker.start()
+        for worker in workers:
+            worker.join(timeout=60)
+        assert [results.get(timeout=5), results.get(timeout=5)] == ["ok", "ok"]
