@@ -21,6 +21,7 @@ knob                       applies when the YAML entry has                 defau
 ``preheat_noise_scale``    ``PreheatCallback`` (its ``noise_scale``)       uniform [1, 5]
 ``actor_learning_rate``    ``ActorLearningRateCallback``                   log-uniform [1e-5, 1e-3]
 ``actor_warmup_steps``     ``ActorLearningRateCallback``                   int [0, 3000]
+``residual_scale``         ``ResidualActionWrapper`` in ``env_wrapper``     log-uniform [0.05, 1]
 =========================  ==============================================  ====================
 
 A knob is fixed (``name=value``), given another range (``name=low:high``) or switched off
@@ -46,7 +47,8 @@ DEMO_BUFFERS = ("DemoReplayBuffer", "DemoHerReplayBuffer")
 class Knob:
     """One tunable setting of a demonstration method.
 
-    :param target: ``"buffer"`` (``replay_buffer_kwargs``) or the callback class name it belongs to
+    :param target: ``"buffer"`` (``replay_buffer_kwargs``), the callback class name it belongs to, or
+        ``"ResidualActionWrapper"`` (an entry of ``env_wrapper``)
     :param key: the keyword argument it sets
     :param kind: ``"float"``, ``"log"``, ``"int"`` or ``"bool"``
     :param low: default lower bound (floats and ints)
@@ -70,6 +72,7 @@ KNOBS: dict[str, Knob] = {
     "preheat_noise_scale": Knob("PreheatCallback", "noise_scale", "float", 1.0, 5.0, (0.0, math.inf)),
     "actor_learning_rate": Knob("ActorLearningRateCallback", "learning_rate", "log", 1e-5, 1e-3, (1e-12, math.inf)),
     "actor_warmup_steps": Knob("ActorLearningRateCallback", "warmup_steps", "int", 0, 3000, (0, math.inf)),
+    "residual_scale": Knob("ResidualActionWrapper", "residual_scale", "log", 0.05, 1.0, (1e-6, math.inf)),
 }
 
 
@@ -116,7 +119,7 @@ def applicable_knobs(hyperparams: dict[str, Any]) -> list[str]:
     :param hyperparams: the entry, as read from the YAML
     :return: knob names, in :data:`KNOBS` order
     """
-    names = _callback_names(hyperparams.get("callback"))
+    names = {**_callback_names(hyperparams.get("callback")), **_callback_names(hyperparams.get("env_wrapper"))}
     buffer = str(hyperparams.get("replay_buffer_class", ""))
     kwargs = hyperparams.get("replay_buffer_kwargs")
     has_ratio = isinstance(kwargs, dict) and isinstance(kwargs.get("demo_ratio", 0.5), (int, float))
@@ -170,13 +173,16 @@ def resolve_search_space(hyperparams: dict[str, Any], overrides: dict[str, Any])
     return space
 
 
-def apply_knobs(trial: Any, space: dict[str, Any], hyperparams: dict[str, Any], callbacks: Any) -> dict[str, Any]:
-    """Sample the knobs of one trial and write them into ``hyperparams`` and ``callbacks`` (copies, edited in place).
+def apply_knobs(
+    trial: Any, space: dict[str, Any], hyperparams: dict[str, Any], callbacks: Any, wrappers: Any = None
+) -> dict[str, Any]:
+    """Sample the knobs of one trial and write them into the trial's copies (edited in place).
 
     :param trial: the Optuna trial
     :param space: from :func:`resolve_search_space`
     :param hyperparams: the trial's copy of the processed hyperparameters
     :param callbacks: the trial's copy of rl_zoo3's ``specified_callbacks``
+    :param wrappers: the trial's copy of the entry's ``env_wrapper`` list (for ``residual_scale``)
     :return: the values used, by knob name
     """
     values: dict[str, Any] = {}
@@ -194,12 +200,17 @@ def apply_knobs(trial: Any, space: dict[str, Any], hyperparams: dict[str, Any], 
         if knob.target == "buffer":
             hyperparams["replay_buffer_kwargs"] = {**hyperparams["replay_buffer_kwargs"], knob.key: value}
         else:
-            index = _callback_names(callbacks)[knob.target]
-            entry = callbacks[index]
-            name_in_yaml = next(iter(entry)) if isinstance(entry, dict) else str(entry)
-            kwargs = dict(entry[name_in_yaml] or {}) if isinstance(entry, dict) else {}
-            callbacks[index] = {name_in_yaml: {**kwargs, knob.key: value}}
+            _set_keyword(wrappers if knob.target == "ResidualActionWrapper" else callbacks, knob.target, knob.key, value)
     return values
+
+
+def _set_keyword(entries: list[Any], class_name: str, key: str, value: Any) -> None:
+    """Set ``key`` in the kwargs of the entry of ``class_name`` in an rl_zoo3 ``callback`` / ``env_wrapper`` list."""
+    index = _callback_names(entries)[class_name]
+    entry = entries[index]
+    name_in_yaml = next(iter(entry)) if isinstance(entry, dict) else str(entry)
+    kwargs = dict(entry[name_in_yaml] or {}) if isinstance(entry, dict) else {}
+    entries[index] = {name_in_yaml: {**kwargs, key: value}}
 
 
 class DemoExperimentManager(ExperimentManager):
@@ -214,6 +225,7 @@ class DemoExperimentManager(ExperimentManager):
         super().__init__(*args, **kwargs)
         self.knob_overrides = dict(knobs or {})
         self.search_space: dict[str, Any] = {}
+        self.wrapper_spec: list[Any] = []
 
     def read_hyperparameters(self) -> tuple[dict[str, Any], dict[str, Any]]:
         hyperparams, saved = super().read_hyperparameters()
@@ -224,19 +236,26 @@ class DemoExperimentManager(ExperimentManager):
         overrides = {name: _from_yaml(name, value) for name, value in in_yaml.items()}
         overrides.update(self.knob_overrides)
         self.search_space = resolve_search_space(hyperparams, overrides)
+        spec = hyperparams.get("env_wrapper")
+        self.wrapper_spec = [] if spec is None else copy.deepcopy(spec if isinstance(spec, list) else [spec])
         return hyperparams, saved
 
     def objective(self, trial: Any) -> float:
-        saved_hyperparams, saved_callbacks = self._hyperparams, self.specified_callbacks
-        self._hyperparams = copy.deepcopy(saved_hyperparams)
-        self.specified_callbacks = copy.deepcopy(saved_callbacks)
+        from rl_zoo3.utils import get_wrapper_class
+
+        saved = self._hyperparams, self.specified_callbacks, self.env_wrapper
+        self._hyperparams = copy.deepcopy(saved[0])
+        self.specified_callbacks = copy.deepcopy(saved[1])
+        wrappers = copy.deepcopy(self.wrapper_spec)
         try:
-            values = apply_knobs(trial, self.search_space, self._hyperparams, self.specified_callbacks)
+            values = apply_knobs(trial, self.search_space, self._hyperparams, self.specified_callbacks, wrappers)
+            if "residual_scale" in values:  # rl_zoo3 builds env_wrapper once: rebuild it for this trial
+                self.env_wrapper = get_wrapper_class({"env_wrapper": wrappers})
             for name, value in values.items():
                 trial.set_user_attr(f"demo_knob_{name}", value)
             return float(super().objective(trial))
         finally:
-            self._hyperparams, self.specified_callbacks = saved_hyperparams, saved_callbacks
+            self._hyperparams, self.specified_callbacks, self.env_wrapper = saved
 
 
 def _from_yaml(name: str, value: Any) -> Any:

@@ -81,6 +81,21 @@ def test_apply_knobs_edits_the_trial_copies() -> None:
     assert callbacks[0] == "sb3_demos.callbacks.DemoBufferCallback"
 
 
+def test_residual_scale_rebuilds_the_wrapper() -> None:
+    import gymnasium as gym
+    from rl_zoo3.utils import get_wrapper_class
+
+    residual = entry("td3_residual.yml")
+    assert applicable_knobs(residual) == ["preheat_steps", "preheat_noise_scale", "residual_scale"]
+    space = resolve_search_space(residual, {"preheat_steps": "off", "preheat_noise_scale": "off"})
+    wrappers = list(residual["env_wrapper"])
+    values = apply_knobs(optuna.trial.FixedTrial({"residual_scale": 0.35}), space, {}, [], wrappers)
+    assert values == {"residual_scale": 0.35} and residual["env_wrapper"][0]["sb3_demos.wrappers.ResidualActionWrapper"][
+        "residual_scale"] == 0.2  # fmt: skip
+    wrapped = get_wrapper_class({"env_wrapper": wrappers})(gym.make(ENV_ID))
+    assert wrapped.residual_scale == 0.35 and wrapped.base_spec == "ik"
+
+
 def test_demo_search_space_in_the_yaml(tmp_path: Path) -> None:
     settings = {**entry("td3_ddpgfd.yml"), "demo_search_space": {"demo_ratio": [0.3, 0.4]}}
     conf = tmp_path / "tune.yml"
