@@ -34,11 +34,13 @@ BC: dict[int, dict[str, Any]] = {
 }
 
 
-def success(model: BaseAlgorithm | Any, env_id: str, n_episodes: int, first_seed: int = 10_000) -> float:
+def success(
+    model: BaseAlgorithm | Any, env_id: str, n_episodes: int, first_seed: int = 10_000, env: gym.Env | None = None
+) -> float:
     """Deterministic success over held-out episodes (reset seeds ``first_seed``, ``first_seed + 1``, ...), each run
     to its end; observations normalised with the model's ``VecNormalize`` statistics if it has them. ``model``
-    may be any object with SB3's ``predict`` (an expert)."""
-    env = gym.make(env_id)
+    may be any object with SB3's ``predict`` (an expert); ``env`` replaces ``gym.make(env_id)`` (a wrapped env)."""
+    env = env if env is not None else gym.make(env_id)
     normalize = model.get_vec_normalize_env() if hasattr(model, "get_vec_normalize_env") else None
     results = []
     for episode in range(n_episodes):

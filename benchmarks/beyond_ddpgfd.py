@@ -11,8 +11,10 @@
   (px per step; noise 0.1): too slow for far targets.
 
 Methods: vanilla TD3 (``td3.yml``, once: it uses no demonstrations), DDPGfD (``td3_ddpgfd.yml``),
-BC + pre-heating (``td3_bc.yml``), DDPGfD + Q-filtered BC term (``td3_ddpgfd_qfilter.yml``), IBRL
-(``td3_ibrl.yml``), RLPD-style (``td3_rlpd.yml``), prioritised replay (``td3_ddpgfd_per.yml``).
+BC + pre-heating (``td3_bc.yml``), residual TD3 on a base cloned from the regime's demonstrations
+(``td3_residual_bc.yml``; the base is ``sb3-demos bc``'s model, made once per regime under
+``models/``), DDPGfD + Q-filtered BC term (``td3_ddpgfd_qfilter.yml``), IBRL (``td3_ibrl.yml``),
+RLPD-style (``td3_rlpd.yml``), prioritised replay (``td3_ddpgfd_per.yml``).
 Checkpoints every 1000 steps are evaluated afterwards on 200 fixed episodes (reset seeds 10 000
 ..); the final model on 1000 held-out episodes (reset seeds 20 000 ..); the demonstrator's own
 success on the held-out episodes is measured beside each regime. Per cell: IQM over seeds with a
@@ -47,6 +49,7 @@ METHODS = {
     "ddpgfd": ("DDPGfD", "td3_ddpgfd.yml"),
     "bc_preheat": ("BC + pre-heating", "td3_bc.yml"),
     "qfilter": ("DDPGfD + Q-filter", "td3_ddpgfd_qfilter.yml"),
+    "residual": ("residual on the cloned base", "td3_residual_bc.yml"),
     "ibrl": ("IBRL", "td3_ibrl.yml"),
     "rlpd": ("RLPD-style", "td3_rlpd.yml"),
     "prioritized": ("prioritised (DDPGfD PER)", "td3_ddpgfd_per.yml"),
@@ -72,11 +75,39 @@ def with_recipe(settings: Any, recipe: dict[str, Any]) -> Any:
     return settings
 
 
+def base_path(regime: str) -> str:
+    """The cloned base of a regime's residual cell, relative to the runs' working directory."""
+    return f"models/bc_td3_{ENV_ID}_{regime}.zip"
+
+
 def variant(root: Path, method: str, regime: str, n_timesteps: int) -> str:
-    """The YAML of one cell: the shipped entry with the regime's recipe and the budget."""
+    """The YAML of one cell: the shipped entry with the regime's recipe (and cloned base) and the budget."""
     settings = with_recipe(shipped_settings(METHODS[method][1], ENV_ID), regime_recipe(regime))
     settings["n_timesteps"] = n_timesteps
+    for wrapper in settings.get("env_wrapper") or []:
+        for kwargs in wrapper.values() if isinstance(wrapper, dict) else []:
+            if str(kwargs.get("base", "")).endswith(".zip"):
+                kwargs["base"] = base_path(regime)
     return write_variant(root / "yaml" / f"{regime}_{method}.yml", ENV_ID, settings)
+
+
+def prepare_bases(root: Path, regimes: list[str]) -> None:
+    """Clone each regime's base once, as ``sb3-demos bc --algo td3`` does (the shipped td3.yml, BC defaults)."""
+    from sb3_demos.bc import behaviour_clone
+    from sb3_demos.hyperparams import get_path
+    from sb3_demos.recipes import DemoRecipe
+    from sb3_demos.zoo import make_zoo_model
+
+    for regime in regimes:
+        target = root / base_path(regime)
+        if target.exists():
+            continue
+        recipe = regime_recipe(regime)
+        demos = DemoRecipe.from_spec({**recipe, "path": str(root / recipe["path"])}).load_or_collect(progress_bar=False)
+        model = make_zoo_model("td3", ENV_ID, str(get_path("td3")), seed=0, verbose=0)
+        behaviour_clone(model, demos, progress_bar=False, verbose=0)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        model.save(target)
 
 
 def evaluate(run: Run, root: Path, checkpoints: list[int], n_fixed: int, n_held_out: int) -> dict[str, Any]:
@@ -86,20 +117,39 @@ def evaluate(run: Run, root: Path, checkpoints: list[int], n_fixed: int, n_held_
         return dict(json.loads(cache.read_text()))
     from stable_baselines3 import TD3
 
+    env = eval_env(run, root)
     curve = [
-        success(TD3.load(run.run_dir(root) / f"rl_model_{step}_steps.zip"), ENV_ID, n_fixed, FIXED_SEED)
+        success(TD3.load(run.run_dir(root) / f"rl_model_{step}_steps.zip"), ENV_ID, n_fixed, FIXED_SEED, env)
         for step in checkpoints
     ]
     final = TD3.load(run.run_dir(root) / f"{ENV_ID}.zip")
     wall = run.log_folder(root) / "wall_seconds.txt"
     result = {
         "curve": curve,
-        "final_fixed": success(final, ENV_ID, n_fixed, FIXED_SEED),
-        "held_out": success(final, ENV_ID, n_held_out, HELD_OUT_SEED),
+        "final_fixed": success(final, ENV_ID, n_fixed, FIXED_SEED, env),
+        "held_out": success(final, ENV_ID, n_held_out, HELD_OUT_SEED, env),
         "wall_seconds": float(wall.read_text()) if wall.exists() else float("nan"),
     }
     cache.write_text(json.dumps(result))
     return result
+
+
+def eval_env(run: Run, root: Path) -> Any:
+    """The env a run's model acts in: the id with the run's ``env_wrapper`` (the residual cell), paths from ``root``."""
+    import gymnasium as gym
+    import yaml
+    from rl_zoo3.utils import get_wrapper_class
+
+    import sb3_demos_envs  # noqa: F401
+
+    wrappers = yaml.safe_load(run.conf_path().read_text())[ENV_ID].get("env_wrapper") or []
+    for wrapper in wrappers:
+        for kwargs in wrapper.values() if isinstance(wrapper, dict) else []:
+            if str(kwargs.get("base", "")).endswith(".zip"):
+                kwargs["base"] = str(root / kwargs["base"])
+    env = gym.make(ENV_ID)
+    wrap = get_wrapper_class({"env_wrapper": wrappers}) if wrappers else None
+    return wrap(env) if wrap is not None else env
 
 
 def demonstrator_success(regime: str, n_episodes: int) -> float:
@@ -153,6 +203,8 @@ def main() -> None:
         for method in (m for m in args.methods if m != "vanilla"):
             conf = variant(root, method, regime, n_timesteps)
             cells[(regime, method)] = [Run("td3", ENV_ID, conf, s, n_timesteps, f"{regime}-{method}", extra) for s in seeds]
+    if "residual" in args.methods:
+        prepare_bases(root, args.regimes)
     start = time.perf_counter()
     note = run_all([run for runs in cells.values() for run in runs], root, eval_freq=-1, n_jobs=args.n_jobs)
     results = {key: [evaluate(run, root, checkpoints, n_fixed, n_held_out) for run in runs] for key, runs in cells.items()}

@@ -193,14 +193,15 @@ def test_residual_settings_change_only_what_they_name(tmp_path: Path) -> None:
 
 def test_beyond_ddpgfd_cells_change_only_the_recipe_and_the_budget(tmp_path: Path) -> None:
     import yaml
-    from beyond_ddpgfd import ENV_ID, METHODS, REGIMES, regime_recipe, variant
+    from beyond_ddpgfd import ENV_ID, METHODS, REGIMES, base_path, regime_recipe, variant
     from zoo_runs import shipped_settings
 
     def strip(settings: object) -> object:  # every recipe replaced by a marker
         if isinstance(settings, dict):
             if "path" in settings and "env_id" in settings:
                 return "RECIPE"
-            return {key: strip(value) for key, value in settings.items() if key != "n_timesteps"}
+            return {key: "BASE" if key == "base" and str(value).endswith(".zip") else strip(value)
+                    for key, value in settings.items() if key != "n_timesteps"}  # fmt: skip
         if isinstance(settings, list):
             return [strip(value) for value in settings]
         return settings
@@ -224,5 +225,9 @@ def test_beyond_ddpgfd_cells_change_only_the_recipe_and_the_budget(tmp_path: Pat
                         collect(value)
 
             collect(cell)
+            if method == "residual":  # no demonstrations in the run itself: its base is cloned from them
+                wrapper = cell["env_wrapper"][0]["sb3_demos.wrappers.ResidualActionWrapper"]
+                assert not recipes and wrapper["base"] == base_path(regime)
+                continue
             assert recipes and all(recipe == regime_recipe(regime) for recipe in recipes), (method, regime)
     assert regime_recipe("R3")["expert_kwargs"] == {"max_cartesian_step": 20} and regime_recipe("R2")["n_episodes"] == 50
