@@ -146,6 +146,9 @@ def dagger(
     if demos is not None:
         initial = load_demos(demos)
         initial.check_spaces(model.observation_space, model.action_space)
+        spec = env.get_attr("spec", [0])[0]
+        if spec is not None:
+            initial.check_env_id(spec.id)  # same spaces, another env (dense vs sparse reward) is still refused
         if relabel_demos:
             initial = dataclasses.replace(initial, actions=rollout.label_dataset(initial.observations))
         rounds.append(initial)

@@ -136,6 +136,9 @@ def test_errors_name_the_problem(demos: DemoDataset) -> None:
         dagger(model, "ik", demos, noise_std=-0.1)
     with pytest.raises(ValueError, match="cannot set `seed`"):
         dagger(model, "ik", demos, bc_kwargs={"seed": 3})
+    dense = collect_demos("ReacherPenaltyRandom-v0", n_episodes=1, progress_bar=False, verbose=0)  # same spaces
+    with pytest.raises(ValueError, match="collected on 'ReacherPenaltyRandom-v0', not on 'ReacherPenaltyRandomSparse-v0'"):
+        dagger(model, "ik", dense)
     goal = collect_demos("ReacherPenaltyGoal-v0", n_episodes=1, progress_bar=False, verbose=0)
     with pytest.raises(ValueError, match="Dict observations, the env has Box"):
         dagger(model, "ik", goal)
