@@ -40,6 +40,7 @@ from sb3_demos.demos import (
     Observations,
     bare_env_id,
     describe_space,
+    join_observations,
     scale_actions,
     unscale_actions,
 )
@@ -150,7 +151,7 @@ def dagger(
         if spec is not None:
             initial.check_env_id(spec.id)  # same spaces, another env (dense vs sparse reward) is still refused
         if relabel_demos:
-            initial = dataclasses.replace(initial, actions=rollout.label_dataset(initial.observations))
+            initial = dataclasses.replace(initial, actions=rollout.labels(initial.observations, len(initial)))
         rounds.append(initial)
         first_beta, fraction, success = 1.0, 1.0, float(initial.metadata.get("summary", {}).get("success_rate", np.nan))
     else:
@@ -232,22 +233,17 @@ class _Rollout:
         self.rng = np.random.default_rng(seed)
         self.seed = seed
 
-    def labels(self, observations: Observations) -> np.ndarray:
+    def labels(self, observations: Observations, n: int) -> np.ndarray:
+        """The expert's deterministic actions for a batch of ``n`` raw observations, checked and clipped to the bounds."""
         actions = np.asarray(self.expert.predict(observations, deterministic=True)[0], dtype=np.float64)
         space = cast(spaces.Box, self.model.action_space)  # checked in dagger()
-        if actions.shape != (self.venv.num_envs, *space.shape):
+        if actions.shape != (n, *space.shape):
             raise ValueError(
                 f"the expert returned actions of shape {actions.shape[1:]}, the model's action space is {space.shape}"
             )
         if not np.isfinite(actions).all():
             raise ValueError("the expert returned NaN or infinite actions")
         return np.clip(actions, space.low, space.high).astype(space.dtype)
-
-    def label_dataset(self, observations: Observations) -> np.ndarray:
-        """The expert's labels of a dataset's observations (in one batch)."""
-        space = cast(spaces.Box, self.model.action_space)
-        actions = np.asarray(self.expert.predict(observations, deterministic=True)[0], dtype=np.float64)
-        return np.clip(actions.reshape(-1, *space.shape), space.low, space.high).astype(space.dtype)
 
     def run(self, n_episodes: int, beta: float, round_index: int, progress_bar: bool) -> tuple[DemoDataset, float, float]:
         """``n_episodes`` complete episodes (the ones still running when they are done are dropped)."""
@@ -260,7 +256,7 @@ class _Rollout:
         n_expert = n_steps = 0
         bar = tqdm(total=n_episodes, desc=f"DAgger round {round_index}", disable=not progress_bar, unit="episode")
         while len(finished) < n_episodes:
-            labels = self.labels(obs)
+            labels = self.labels(obs, n_envs)
             policy_obs = self.normalize.normalize_obs(obs) if self.normalize is not None else obs
             learner, _ = self.model.predict(policy_obs, deterministic=True)
             use_expert = self.rng.random(n_envs) < beta
@@ -328,20 +324,13 @@ def _aggregate(rounds: list[DemoDataset]) -> DemoDataset:
     if len(rounds) == 1:
         return rounds[0]
     offsets = np.cumsum([0] + [data.n_episodes for data in rounds[:-1]])
-
-    def stack(name: str) -> Any:
-        parts = [getattr(data, name) for data in rounds]
-        if isinstance(parts[0], dict):
-            return {key: np.concatenate([part[key] for part in parts]) for key in parts[0]}
-        return np.concatenate(parts)
-
     return DemoDataset(
-        observations=stack("observations"),
+        observations=join_observations([data.observations for data in rounds]),
         actions=np.concatenate([data.actions.astype(rounds[0].actions.dtype) for data in rounds]),
         rewards=np.concatenate([data.rewards.astype(np.float32) for data in rounds]),
-        next_observations=stack("next_observations"),
-        terminated=stack("terminated"),
-        truncated=stack("truncated"),
+        next_observations=join_observations([data.next_observations for data in rounds]),
+        terminated=np.concatenate([data.terminated for data in rounds]),
+        truncated=np.concatenate([data.truncated for data in rounds]),
         episode_ids=np.concatenate([data.episode_ids + offset for data, offset in zip(rounds, offsets, strict=True)]),
         metadata=dict(rounds[0].metadata),
     )

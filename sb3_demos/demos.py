@@ -361,3 +361,14 @@ def concatenate_observations(parts: list[Any]) -> Observations:
     if isinstance(parts[0], Mapping):
         return {key: np.stack([p[key] for p in parts]) for key in parts[0]}
     return np.stack(parts)
+
+
+def join_observations(parts: list[Observations]) -> Observations:
+    """Concatenate batches of observations (arrays, or dicts of arrays with the same keys) along the first axis.
+
+    :param parts: the batches, in order
+    :return: one batch
+    """
+    if isinstance(parts[0], dict):
+        return {key: np.concatenate([cast(dict[str, np.ndarray], part)[key] for part in parts]) for key in parts[0]}
+    return np.concatenate(cast(list[np.ndarray], parts))

@@ -34,7 +34,7 @@ from typing import Any, cast
 import numpy as np
 from gymnasium import spaces
 
-from sb3_demos.demos import FORMAT_VERSION, DemoDataset, Observations, bare_env_id, describe_space
+from sb3_demos.demos import FORMAT_VERSION, DemoDataset, Observations, bare_env_id, describe_space, join_observations
 
 PREFIX = "minari:"
 METADATA_KEY = "sb3_demos"
@@ -154,10 +154,10 @@ def load_minari(dataset_id: str) -> DemoDataset:
         "minari": {"dataset_id": dataset_id, "minari_version": raw.get("minari_version")},
     }
     result = DemoDataset(
-        observations=_concatenate(observations),
+        observations=join_observations(observations),
         actions=np.concatenate(columns["a"]),
         rewards=np.concatenate(columns["r"]),
-        next_observations=_concatenate(next_observations),
+        next_observations=join_observations(next_observations),
         terminated=np.concatenate(columns["term"]),
         truncated=np.concatenate(columns["trunc"]),
         episode_ids=np.concatenate(columns["ids"]),
@@ -179,12 +179,6 @@ def _rows(observations: Any, rows: slice, dataset_id: str, episode_id: int, expe
             "(one more than its steps)"
         )
     return array[rows]
-
-
-def _concatenate(parts: list[Observations]) -> Observations:
-    if isinstance(parts[0], dict):
-        return {key: np.concatenate([cast(dict[str, np.ndarray], part)[key] for part in parts]) for key in parts[0]}
-    return np.concatenate(cast(list[np.ndarray], parts))
 
 
 def _episode_observations(dataset: DemoDataset, rows: np.ndarray, episode: int) -> Observations:

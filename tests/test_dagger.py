@@ -183,3 +183,11 @@ def test_other_off_policy_actors(algo: str, demos: DemoDataset) -> None:
     result = dagger(model, "ik", demos, n_rounds=1, n_episodes_per_round=1, bc_kwargs=FAST_BC, progress_bar=False, verbose=0)
     assert result.dataset.n_episodes == 4 and len(result.bc_results) == 2
     assert not np.array_equal(model.predict(demos.observations[:5], deterministic=True)[0], before)
+
+
+def test_relabel_demos_replaces_the_noisy_actions_with_labels(demos: DemoDataset) -> None:
+    result = dagger(td3(), "ik", demos, n_rounds=0, relabel_demos=True, bc_kwargs=FAST_BC, progress_bar=False, verbose=0)
+    expert = sb3_demos_envs.IKExpert(gym.make(ENV_ID))
+    np.testing.assert_array_equal(result.dataset.actions, expert.predict(demos.observations)[0])
+    assert not np.array_equal(result.dataset.actions, demos.actions)  # the executed ones carried noise 0.1
+    np.testing.assert_array_equal(result.dataset.observations, demos.observations)
