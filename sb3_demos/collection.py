@@ -211,7 +211,7 @@ def collect_demos(
         "versions": _versions(),
         "summary": summary,
     }
-    metadata.update({key: value for key, value in _non_default(expert_kwargs, only_successful, n_envs).items()})
+    metadata.update(_non_default(expert_kwargs, only_successful, n_envs))
     env.close()
     dataset = DemoDataset.from_steps(columns, action_space.dtype, metadata)
     if verbose:
