@@ -32,6 +32,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import d3rlpy_peer
 import numpy as np
 from bc_quality import success
 from report import machine, write_section
@@ -172,7 +173,10 @@ def cell_row(label: str, results: list[dict[str, Any]], checkpoints: list[int]) 
         reached = [i for i, value in enumerate(r["curve"]) if value >= 0.9]
         if reached:
             firsts.append(checkpoints[reached[0]])
-            walls.append(r["wall_seconds"] * checkpoints[reached[0]] / checkpoints[-1])
+            # d3rlpy's runs record the wall time at each checkpoint (offline steps included); the
+            # SB3 runs' is prorated from their total (one gradient step per env step throughout)
+            wall = r.get("curve_wall")
+            walls.append(wall[reached[0]] if wall else r["wall_seconds"] * checkpoints[reached[0]] / checkpoints[-1])
             lows.append(min(r["curve"][reached[0] :]))
     cells = [label, str(len(results)), f"{iqm(held_out):.3f} [{low:.3f}, {high:.3f}]"]
     if firsts:
@@ -226,6 +230,14 @@ def main() -> None:
         rows += [f"**{title}**", "", "| method | seeds | held-out success, IQM [95% CI] | first >= 0.9 (steps, median) "
                  "| wall s to it (median) | lowest after it |", "|---|---|---|---|---|---|"]  # fmt: skip
         rows += [cell_row("vanilla" if key[1] == "vanilla" else METHODS[key[1]][0], results[key], checkpoints) for key in keys]
+        if regime != "-":
+            for algo, label in d3rlpy_peer.ALGOS.items():
+                peer = d3rlpy_peer.load_results(regime, algo, seeds)
+                rows.append(
+                    cell_row(label, peer, checkpoints)
+                    if peer
+                    else f"| {label} | not run yet (`python benchmarks/d3rlpy_peer.py`) | | | | |"
+                )
         rows.append("")
     write_section("beyond-ddpgfd", "## Random targets: beyond DDPGfD\n\n" + "\n".join(rows))
 
