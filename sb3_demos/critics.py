@@ -13,9 +13,16 @@ RLPD's critic changes, without touching TD3's ``train``:
   the subset. The online critics always return every member (each is trained), and the actor's
   loss stays TD3's ``-Q_1(s, pi(s))``.
 
+For SAC (:class:`RLPDSACPolicy`) the same critics, and the actor's loss takes the **mean** over the
+ensemble, as RLPD's does, instead of SAC's minimum over every member (``actor_q_mean``): SAC's
+``train`` calls the online critic with the actor's actions, which carry gradients, only for the
+actor's loss, so the critic returns the ensemble mean as its one value for such a call (SAC's
+``min`` over one value is that value); calls without action gradients (the critic's loss, the
+target) get every member as before.
+
 The rest of RLPD is configuration: symmetric sampling is the demo buffer with ``demo_ratio: 0.5``
 and the update-to-data ratio is ``gradient_steps`` (see ``hyperparams/td3_rlpd.yml``).
-In a YAML: ``policy: "sb3_demos.critics.RLPDTD3Policy"`` with
+In a YAML: ``policy: "sb3_demos.critics.RLPDTD3Policy"`` (or ``RLPDSACPolicy`` with ``--algo sac``) with
 ``policy_kwargs: "dict(n_critics=10, critic_layer_norm=True, n_target_critics=2)"``.
 """
 
@@ -26,6 +33,7 @@ from typing import Any
 import torch as th
 from stable_baselines3.common.policies import ContinuousCritic
 from stable_baselines3.common.preprocessing import get_action_dim
+from stable_baselines3.sac.policies import SACPolicy
 from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
@@ -50,8 +58,10 @@ def mlp_with_layer_norm(input_dim: int, net_arch: list[int], activation_fn: type
 class EnsembleCritic(ContinuousCritic):
     """``ContinuousCritic`` with optional LayerNorm and, for a target critic, a random subset in ``forward``.
 
-    ``target_subset`` (set by :class:`RLPDTD3Policy` on its target critic; ``None`` otherwise) makes
-    ``forward`` return that many randomly chosen members instead of all.
+    ``target_subset`` (set by the RLPD policies on their target critic; ``None`` otherwise) makes
+    ``forward`` return that many randomly chosen members instead of all; ``actor_mean`` (set by
+    :class:`RLPDSACPolicy` on its online critic) makes it return the members' mean alone when the
+    actions carry gradients (SAC's actor loss).
 
     :param args: ``ContinuousCritic``'s arguments
     :param layer_norm: LayerNorm after every hidden layer
@@ -61,6 +71,7 @@ class EnsembleCritic(ContinuousCritic):
     def __init__(self, *args: Any, layer_norm: bool = False, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self.target_subset: int | None = None
+        self.actor_mean = False
         if layer_norm:
             input_dim = int(kwargs["features_dim"]) + get_action_dim(self.action_space)
             net_arch, activation_fn = kwargs["net_arch"], kwargs.get("activation_fn", nn.ReLU)
@@ -78,10 +89,51 @@ class EnsembleCritic(ContinuousCritic):
         if self.target_subset is not None and self.target_subset < len(networks):
             chosen = th.randperm(len(networks))[: self.target_subset].tolist()
             networks = [networks[index] for index in chosen]
-        return tuple(q_net(qvalue_input) for q_net in networks)
+        values = tuple(q_net(qvalue_input) for q_net in networks)
+        if self.actor_mean and actions.requires_grad and th.is_grad_enabled():
+            return (th.cat(values, dim=1).mean(dim=1, keepdim=True),)
+        return values
 
 
-class RLPDTD3Policy(TD3Policy):
+def check_rlpd_options(critic_layer_norm: Any, n_critics: Any, n_target_critics: Any) -> None:
+    """Raise a clear error for invalid RLPD critic options.
+
+    :param critic_layer_norm: must be a bool
+    :param n_critics: the ensemble size, an integer >= 2
+    :param n_target_critics: ``None`` or an integer in ``[1, n_critics]``
+    """
+    if not isinstance(critic_layer_norm, bool):
+        raise TypeError(f"`critic_layer_norm` must be a bool, got {critic_layer_norm!r}")
+    if isinstance(n_critics, bool) or not isinstance(n_critics, int) or n_critics < 2:
+        raise ValueError(f"`n_critics` (the ensemble size) must be an integer >= 2, got {n_critics!r}")
+    if n_target_critics is not None and (
+        isinstance(n_target_critics, bool) or not isinstance(n_target_critics, int) or not 1 <= n_target_critics <= n_critics
+    ):
+        raise ValueError(
+            f"`n_target_critics` must be an integer in [1, n_critics={n_critics}] or None, got {n_target_critics!r}"
+        )
+
+
+class RLPDCriticsMixin:
+    """``make_critic`` and the target subset shared by :class:`RLPDTD3Policy` and :class:`RLPDSACPolicy`."""
+
+    critic_kwargs: dict[str, Any]
+    critic_layer_norm: bool
+    n_target_critics: int | None
+    device: th.device
+
+    def make_critic(self, features_extractor: Any = None) -> EnsembleCritic:
+        critic_kwargs = self._update_features_extractor(self.critic_kwargs, features_extractor)  # type: ignore[attr-defined]
+        return EnsembleCritic(**critic_kwargs, layer_norm=self.critic_layer_norm).to(self.device)
+
+    def _build(self, lr_schedule: Any) -> None:
+        super()._build(lr_schedule)  # type: ignore[misc]
+        target = getattr(self, "critic_target", None)
+        if isinstance(target, EnsembleCritic):
+            target.target_subset = self.n_target_critics
+
+
+class RLPDTD3Policy(RLPDCriticsMixin, TD3Policy):
     """TD3/DDPG policy with RLPD's critics (see the module docstring).
 
     :param critic_layer_norm: LayerNorm after every hidden layer of the Q-networks
@@ -92,34 +144,52 @@ class RLPDTD3Policy(TD3Policy):
     """
 
     def __init__(self, *args: Any, critic_layer_norm: bool = True, n_target_critics: int | None = 2, **kwargs: Any) -> None:
-        n_critics = kwargs.get("n_critics", 2)
-        if not isinstance(critic_layer_norm, bool):
-            raise TypeError(f"`critic_layer_norm` must be a bool, got {critic_layer_norm!r}")
-        if isinstance(n_critics, bool) or not isinstance(n_critics, int) or n_critics < 2:
-            raise ValueError(f"`n_critics` (the ensemble size) must be an integer >= 2, got {n_critics!r}")
-        if n_target_critics is not None and (
-            isinstance(n_target_critics, bool)
-            or not isinstance(n_target_critics, int)
-            or not 1 <= n_target_critics <= n_critics
-        ):
-            raise ValueError(
-                f"`n_target_critics` must be an integer in [1, n_critics={n_critics}] or None, got {n_target_critics!r}"
-            )
+        check_rlpd_options(critic_layer_norm, kwargs.get("n_critics", 2), n_target_critics)
         self.critic_layer_norm = critic_layer_norm
         self.n_target_critics = n_target_critics
         super().__init__(*args, **kwargs)
 
-    def make_critic(self, features_extractor: Any = None) -> EnsembleCritic:
-        critic_kwargs = self._update_features_extractor(self.critic_kwargs, features_extractor)
-        return EnsembleCritic(**critic_kwargs, layer_norm=self.critic_layer_norm).to(self.device)
-
-    def _build(self, lr_schedule: Any) -> None:
-        super()._build(lr_schedule)
-        target = self.critic_target
-        if isinstance(target, EnsembleCritic):
-            target.target_subset = self.n_target_critics
-
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
         data.update(critic_layer_norm=self.critic_layer_norm, n_target_critics=self.n_target_critics)
+        return data
+
+
+class RLPDSACPolicy(RLPDCriticsMixin, SACPolicy):
+    """SAC policy with RLPD's critics and, by default, RLPD's ensemble-mean actor loss (see the module docstring).
+
+    :param critic_layer_norm: LayerNorm after every hidden layer of the Q-networks
+    :param n_target_critics: size of the random subset of target critics the TD target takes the
+        minimum over, in ``[1, n_critics]`` (``None``: all of them, SAC's rule)
+    :param actor_q_mean: the actor's loss takes the mean Q over the ensemble (RLPD) instead of the minimum (SAC)
+    :param args: ``SACPolicy``'s arguments (``n_critics`` is the ensemble size)
+    :param kwargs: ``SACPolicy``'s keyword arguments
+    """
+
+    def __init__(
+        self,
+        *args: Any,
+        critic_layer_norm: bool = True,
+        n_target_critics: int | None = 2,
+        actor_q_mean: bool = True,
+        **kwargs: Any,
+    ) -> None:
+        check_rlpd_options(critic_layer_norm, kwargs.get("n_critics", 2), n_target_critics)
+        if not isinstance(actor_q_mean, bool):
+            raise TypeError(f"`actor_q_mean` must be a bool, got {actor_q_mean!r}")
+        self.critic_layer_norm = critic_layer_norm
+        self.n_target_critics = n_target_critics
+        self.actor_q_mean = actor_q_mean
+        super().__init__(*args, **kwargs)
+
+    def _build(self, lr_schedule: Any) -> None:
+        super()._build(lr_schedule)
+        if isinstance(self.critic, EnsembleCritic):
+            self.critic.actor_mean = self.actor_q_mean
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(
+            critic_layer_norm=self.critic_layer_norm, n_target_critics=self.n_target_critics, actor_q_mean=self.actor_q_mean
+        )
         return data
