@@ -7,23 +7,65 @@ steps, FetchPickAndPlace-v4 100 000), a deterministic evaluation of 20 episodes 
 Resumable: finished runs are kept (``benchmarks/results/fetch_learning``, FetchPush-v4, and
 ``fetch_learning_<env>`` for the others). ``--n-jobs`` runs at a time, one torch thread each;
 ``--settings`` picks a subset (the report is written only when every setting has its runs).
+
+FetchPush-v4 also runs two ablations of its demo entry, generated from it under
+``results/fetch_learning/yaml``: 100 demonstrations instead of 500 (the entry's earlier setting),
+and 100 demonstrations with BC initialisation of the actor, 1000 steps of critic pre-heating and
+the actor's learning rate warmed up over 2000 steps (``learning_starts`` 0, as pre-heating needs).
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import gymnasium_robotics
 from report import machine, write_section
-from zoo_runs import Run, evaluations, run_all
+from zoo_runs import Run, evaluations, run_all, shipped_settings, write_variant
 
 gym.register_envs(gymnasium_robotics)  # this process collects the demo recipe before the runs start
 SETTINGS = {"TD3 + HER (vanilla)": "td3_her.yml", "TD3 + HER + demos + Q-filtered BC": "td3_her_demos.yml"}
 BUDGETS = {"FetchPush-v4": 50_000, "FetchPickAndPlace-v4": 100_000}
 TARGETS = {"FetchPush-v4": 0.9, "FetchPickAndPlace-v4": 0.8}
 RESULTS = Path(__file__).resolve().parent / "results"
+DEMOS_100 = {"path": "demos/FetchPush-v4_fetch_100.npz", "n_episodes": 100}
+ABLATIONS = {
+    "FetchPush-v4": {
+        "TD3 + HER + 100 demos + Q-filtered BC": "demos100",
+        "TD3 + HER + 100 demos + BC init + pre-heating + Q-filtered BC": "bcinit_preheat",
+    }
+}
+
+
+def ablation(name: str, env_id: str) -> dict[str, Any]:
+    """The settings of one ablation of ``td3_her_demos.yml``'s entry for ``env_id`` (see the module docstring)."""
+    settings = shipped_settings("td3_her_demos.yml", env_id)
+    demos = {**settings["replay_buffer_kwargs"]["demos"], **DEMOS_100}
+    settings["replay_buffer_kwargs"]["demos"] = demos
+    q_filtered = {"sb3_demos.bc.BCRegularizerCallback": {"demos": demos, "alpha": 2.5, "q_filter": True}}
+    settings["callback"] = ["sb3_demos.callbacks.DemoBufferCallback", q_filtered]
+    if name == "bcinit_preheat":
+        settings["learning_starts"] = 0
+        bc = {"demos": demos, "n_epochs": 50, "batch_size": 256, "patience": 5, "progress_bar": False}
+        actor_lr = {"learning_rate": settings["learning_rate"], "warmup_steps": 2000, "warmup_start": 1000}
+        settings["callback"][1:1] = [
+            {"sb3_demos.bc.BCCallback": bc},
+            {"sb3_demos.preheat.PreheatCallback": {"n_steps": 1000}},
+            {"sb3_demos.learning_rates.ActorLearningRateCallback": actor_lr},
+        ]
+    return copy.deepcopy(settings)
+
+
+def settings_of(env_id: str, root: Path) -> dict[str, str]:
+    """Label -> YAML (a file of hyperparams/ or a generated ablation) of every setting run on ``env_id``."""
+    generated = {
+        label: write_variant(root / "yaml" / f"{name}.yml", env_id, ablation(name, env_id))
+        for label, name in ABLATIONS.get(env_id, {}).items()
+    }
+    return {**SETTINGS, **generated}
 
 
 def results_root(env_id: str) -> Path:
@@ -37,16 +79,22 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--eval-freq", type=int, default=5000)
     parser.add_argument("--n-jobs", type=int, default=2)
-    parser.add_argument("--settings", nargs="+", choices=sorted(SETTINGS.values()), default=list(SETTINGS.values()))
+    names = [
+        *(Path(conf).stem for conf in SETTINGS.values()),
+        *(n for ablations in ABLATIONS.values() for n in ablations.values()),
+    ]
+    parser.add_argument("--settings", nargs="+", choices=sorted(names), help="a subset (default: all of --env's)")
     args = parser.parse_args()
     env_id, n_timesteps, target, root = args.env, BUDGETS[args.env], TARGETS[args.env], results_root(args.env)
+    settings = settings_of(env_id, root)
     runs = [
-        Run("td3", env_id, conf, seed, n_timesteps, conf.removesuffix(".yml"), ("--eval-episodes", "20"),
+        Run("td3", env_id, conf, seed, n_timesteps, Path(conf).stem, ("--eval-episodes", "20"),
             gym_packages=("gymnasium_robotics",))
-        for conf in SETTINGS.values()
+        for conf in settings.values()
         for seed in range(1, args.seeds + 1)
     ]  # fmt: skip
-    note = run_all([run for run in runs if run.conf in args.settings], root, args.eval_freq, n_jobs=args.n_jobs)
+    chosen = [run for run in runs if args.settings is None or run.label in args.settings]
+    note = run_all(chosen, root, args.eval_freq, n_jobs=args.n_jobs)
     if not all(run.finished(root) for run in runs):
         print("not every setting has its runs yet: no report written")
         return
@@ -55,7 +103,7 @@ def main() -> None:
         "| setting | seed | " + " | ".join(f"{step // 1000}k" for step in checkpoints) + f" | first >= {target} |",
         "|---|---|" + "---|" * len(checkpoints) + "---|",
     ]
-    for label, conf in SETTINGS.items():
+    for label, conf in settings.items():
         for run in (r for r in runs if r.conf == conf):
             curve = evaluations(run, root)
             success = dict(zip(curve["timesteps"].tolist(), curve["success"].tolist(), strict=True))
@@ -69,14 +117,14 @@ def main() -> None:
         f"(TQC), {1e6 / n_timesteps:.0f}x this one."
     )
     name = "fetch_push.png" if env_id == "FetchPush-v4" else f"{env_id.split('-')[0].lower()}.png"
-    figure = save_figure(runs, root, Path(__file__).resolve().parents[1] / "docs" / "figures" / name, env_id)
+    figure = save_figure(runs, settings, root, Path(__file__).resolve().parents[1] / "docs" / "figures" / name, env_id)
     title = "## Goal-conditioned manipulation" if env_id == "FetchPush-v4" else f"### {env_id}"
     markdown = title + "\n\n" + header + "\n\n" + "\n".join(rows)
-    markdown += f"\n\n![{env_id}: eval success against env steps, both settings](figures/{figure.name})"
+    markdown += f"\n\n![{env_id}: eval success against env steps, every setting](figures/{figure.name})"
     write_section("fetch-learning" if env_id == "FetchPush-v4" else f"fetch-learning-{env_id}", markdown)
 
 
-def save_figure(runs: list[Run], root: Path, path: Path, env_id: str) -> Path:
+def save_figure(runs: list[Run], settings: dict[str, str], root: Path, path: Path, env_id: str) -> Path:
     """Eval success against env steps: every seed thin, the mean over seeds thick, per setting."""
     import matplotlib
 
@@ -85,7 +133,8 @@ def save_figure(runs: list[Run], root: Path, path: Path, env_id: str) -> Path:
     import numpy as np
 
     fig, ax = plt.subplots(figsize=(6, 3.5))
-    for (label, conf), color in zip(SETTINGS.items(), ("tab:gray", "tab:blue"), strict=True):
+    colors = ("tab:gray", "tab:blue", "tab:orange", "tab:green")
+    for (label, conf), color in zip(settings.items(), colors[: len(settings)], strict=True):
         curves = [evaluations(run, root) for run in runs if run.conf == conf]
         for curve in curves:
             ax.plot(curve["timesteps"], curve["success"], color=color, alpha=0.35, linewidth=1)

@@ -10,9 +10,12 @@
 # 0.1; the vanilla run is hyperparams/td3_her.yml with the same settings.
 # FetchPush-v4: the settings of its hyperparams/td3_her.yml entry (rl_zoo3's TQC settings made to
 # fit 2 CPU cores, same for the vanilla run), plus the demo buffer and Nair et al.'s BC term with
-# the Q-filter on the same demonstrations (sb3_demos.bc.BCRegularizerCallback, q_filter: true).
-# FetchPickAndPlace-v4: the FetchPush-v4 entry with its own demonstrations and 100 000 steps (the
-# settings of its hyperparams/td3_her.yml entry).
+# the Q-filter on the same demonstrations (sb3_demos.bc.BCRegularizerCallback, q_filter: true),
+# 500 demonstrations instead of 100: with 100 the runs peaked at 0.85-0.95 by 50 000 steps, with
+# 500 they learn faster (docs/benchmarks.md, "Goal-conditioned manipulation", with the ablations
+# of 100 demos and of BC initialisation + pre-heating).
+# FetchPickAndPlace-v4: the FetchPush-v4 entry with its own 100 demonstrations and 100 000 steps
+# (the settings of its hyperparams/td3_her.yml entry).
 FetchReach-v4: &td3-her-demos-fetch
   n_timesteps: !!float 20000
   policy: "MultiInputPolicy"
@@ -52,10 +55,10 @@ FetchPush-v4:
     demo_ratio: 0.25
     relabel_demos: true
     demos: &push-demos
-      path: demos/FetchPush-v4_fetch_100.npz
+      path: demos/FetchPush-v4_fetch_500.npz
       env_id: FetchPush-v4
       expert: fetch
-      n_episodes: 100
+      n_episodes: 500
       noise_std: 0.1
       seed: 0
   callback:

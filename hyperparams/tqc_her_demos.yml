@@ -1,6 +1,6 @@
 # TQC (sb3-contrib) + HER + demonstrations (Nair et al., 2018): the settings of
 # hyperparams/tqc_her.yml, entry by entry, with sb3_demos.her_buffers.DemoHerReplayBuffer (a quarter
-# of every batch from 100 episodes of the scripted Fetch expert, or of the IK expert on
+# of every batch from 100 episodes (500 on FetchPush-v4) of the scripted Fetch expert, or of the IK expert on
 # ReacherPenaltyGoal-v0, action noise 0.1, collected on the first run and cached under demos/,
 # relabelled with future goals of their own episode) and, on FetchPush-v4 and FetchPickAndPlace-v4,
 # Nair et al.'s BC term with the Q-filter (sb3_demos.bc.BCRegularizerCallback, q_filter: true; TQC's
@@ -65,9 +65,10 @@ FetchPush-v4:
     demo_ratio: 0.25
     relabel_demos: true
     demos: &push-demos
-      path: demos/FetchPush-v4_fetch_100.npz
+      path: demos/FetchPush-v4_fetch_500.npz
       env_id: FetchPush-v4
       <<: *fetch-recipe
+      n_episodes: 500
   callback:
     - sb3_demos.callbacks.DemoBufferCallback
     - sb3_demos.bc.BCRegularizerCallback:
