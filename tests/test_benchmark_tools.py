@@ -231,3 +231,35 @@ def test_beyond_ddpgfd_cells_change_only_the_recipe_and_the_budget(tmp_path: Pat
                 continue
             assert recipes and all(recipe == regime_recipe(regime) for recipe in recipes), (method, regime)
     assert regime_recipe("R3")["expert_kwargs"] == {"max_cartesian_step": 20} and regime_recipe("R2")["n_episodes"] == 50
+
+
+def test_fetch_push_ablations_change_only_what_they_name(tmp_path: Path) -> None:
+    import yaml
+    from fetch_learning import ablation, settings_of
+    from zoo_runs import shipped_settings
+
+    env_id = "FetchPush-v4"
+    shipped = shipped_settings("td3_her_demos.yml", env_id)
+    assert shipped["replay_buffer_kwargs"]["demos"]["n_episodes"] == 500
+    fewer = ablation("demos100", env_id)
+    demos = fewer["replay_buffer_kwargs"]["demos"]
+    assert demos == {**shipped["replay_buffer_kwargs"]["demos"], "n_episodes": 100, "path": "demos/FetchPush-v4_fetch_100.npz"}
+    assert fewer["callback"][1]["sb3_demos.bc.BCRegularizerCallback"] == {"demos": demos, "alpha": 2.5, "q_filter": True}
+    assert fewer["callback"] == [shipped["callback"][0], {"sb3_demos.bc.BCRegularizerCallback": {
+        **shipped["callback"][1]["sb3_demos.bc.BCRegularizerCallback"], "demos": demos}}]  # fmt: skip
+    assert {k: v for k, v in fewer.items() if k not in ("replay_buffer_kwargs", "callback")} == {
+        k: v for k, v in shipped.items() if k not in ("replay_buffer_kwargs", "callback")
+    }
+    warm = ablation("bcinit_preheat", env_id)
+    assert warm["learning_starts"] == 0 and {k: v for k, v in warm.items() if k not in ("learning_starts", "callback")} == {
+        k: v for k, v in fewer.items() if k not in ("learning_starts", "callback")
+    }
+    names = [next(iter(c)) if isinstance(c, dict) else c for c in warm["callback"]]
+    assert names == ["sb3_demos.callbacks.DemoBufferCallback", "sb3_demos.bc.BCCallback", "sb3_demos.preheat.PreheatCallback",
+                     "sb3_demos.learning_rates.ActorLearningRateCallback", "sb3_demos.bc.BCRegularizerCallback"]  # fmt: skip
+    assert warm["callback"][1]["sb3_demos.bc.BCCallback"]["demos"] == demos
+    confs = settings_of(env_id, tmp_path)
+    assert list(confs.values())[:2] == ["td3_her.yml", "td3_her_demos.yml"]
+    assert list(confs.values())[2:] == [str(tmp_path / "yaml" / "demos100.yml"), str(tmp_path / "yaml" / "bcinit_preheat.yml")]
+    assert yaml.safe_load(Path(confs["TD3 + HER + 100 demos + Q-filtered BC"]).read_text()) == {env_id: fewer}
+    assert set(settings_of("FetchPickAndPlace-v4", tmp_path).values()) == {"td3_her.yml", "td3_her_demos.yml"}
