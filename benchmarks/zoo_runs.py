@@ -143,7 +143,12 @@ def evaluations(run: Run, root: Path) -> dict[str, np.ndarray]:
     return {
         "timesteps": data["timesteps"],
         "returns": data["results"].mean(axis=1),
-        "success": data["successes"].mean(axis=1) if "successes" in data.files else np.full(len(data["timesteps"]), np.nan),
+        # in float64: rl_zoo3 stores successes as float32, whose mean 18/20 is 0.89999998 < 0.9
+        "success": (
+            data["successes"].astype(np.float64).mean(axis=1)
+            if "successes" in data.files
+            else np.full(len(data["timesteps"]), np.nan)
+        ),
     }
 
 

@@ -263,3 +263,18 @@ def test_fetch_push_ablations_change_only_what_they_name(tmp_path: Path) -> None
     assert list(confs.values())[2:] == [str(tmp_path / "yaml" / "demos100.yml"), str(tmp_path / "yaml" / "bcinit_preheat.yml")]
     assert yaml.safe_load(Path(confs["TD3 + HER + 100 demos + Q-filtered BC"]).read_text()) == {env_id: fewer}
     assert set(settings_of("FetchPickAndPlace-v4", tmp_path).values()) == {"td3_her.yml", "td3_her_demos.yml"}
+
+
+def test_evaluations_success_is_exact_for_thresholds(tmp_path: Path) -> None:
+    import numpy as np
+    from zoo_runs import Run, evaluations
+
+    run = Run("td3", "FetchPush-v4", "td3_her.yml", 1, 100, "label")
+    run.run_dir(tmp_path).mkdir(parents=True)
+    successes = np.zeros((2, 20), dtype=np.float32)  # as rl_zoo3's EvalCallback saves them
+    successes[0, :18] = 1.0
+    successes[1, :16] = 1.0
+    np.savez(run.run_dir(tmp_path) / "evaluations.npz", timesteps=np.array([50, 100]),
+             results=np.zeros((2, 20)), ep_lengths=np.full((2, 20), 50), successes=successes)  # fmt: skip
+    curve = evaluations(run, tmp_path)
+    assert curve["success"].tolist() == [0.9, 0.8] and curve["success"].tolist()[0] >= 0.9
