@@ -37,7 +37,7 @@ import numpy as np
 from bc_quality import success
 from report import machine, write_section
 from stats import bootstrap_ci, iqm
-from zoo_runs import Run, run_all, shipped_settings, write_variant
+from zoo_runs import Run, logged_values, run_all, shipped_settings, write_variant
 
 ENV_ID = "ReacherPenaltyRandomSparse-v0"
 ROOT = Path(__file__).resolve().parent / "results" / "beyond_ddpgfd"
@@ -131,6 +131,11 @@ def evaluate(run: Run, root: Path, checkpoints: list[int], n_fixed: int, n_held_
         "held_out": success(final, ENV_ID, n_held_out, HELD_OUT_SEED, env),
         "wall_seconds": float(wall.read_text()) if wall.exists() else float("nan"),
     }
+    if run.label.endswith("-prioritized"):  # the demo share of its batches, logged with --verbose 1
+        shares = logged_values(run, root, "train/demo_ratio")
+        if shares:
+            tenth, quarter = max(1, len(shares) // 10), max(1, len(shares) // 4)
+            result["demo_share"] = [float(np.mean(shares[:tenth])), float(np.mean(shares[-quarter:]))]
     cache.write_text(json.dumps(result))
     return result
 
@@ -206,7 +211,10 @@ def main() -> None:
     for regime in args.regimes:
         for method in (m for m in args.methods if m != "vanilla"):
             conf = variant(root, method, regime, n_timesteps)
-            cells[(regime, method)] = [Run("td3", ENV_ID, conf, s, n_timesteps, f"{regime}-{method}", extra) for s in seeds]
+            logs = ("--verbose", "1") if method == "prioritized" else ()  # its demo share, from SB3's log
+            cells[(regime, method)] = [
+                Run("td3", ENV_ID, conf, s, n_timesteps, f"{regime}-{method}", (*extra, *logs)) for s in seeds
+            ]
     if "residual" in args.methods:
         prepare_bases(root, args.regimes)
     start = time.perf_counter()
@@ -238,6 +246,11 @@ def main() -> None:
                     if peer
                     else f"| {label} | not run yet (`python benchmarks/d3rlpy_peer.py`) | | | | |"
                 )
+        shares = [r["demo_share"] for r in results.get((regime, "prioritized"), []) if "demo_share" in r]
+        if shares:
+            first, last = np.mean(shares, axis=0)
+            rows.append(f"Prioritised replay's demo share of its batches (mean over {len(shares)} seeds): {first:.2f} in the "
+                        f"first tenth of the logged updates, {last:.2f} in the last quarter.\n")  # fmt: skip
         rows.append("")
     write_section("beyond-ddpgfd", "## Random targets: beyond DDPGfD\n\n" + "\n".join(rows))
 

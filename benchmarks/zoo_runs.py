@@ -119,8 +119,9 @@ def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2) -> str
         seconds = time.perf_counter() - t0
         if result.returncode != 0:
             print(result.stderr[-2000:], file=sys.stderr)
-        else:  # kept beside the run: its wall time, for reports that need it later
+        else:  # kept beside the run: its wall time and output, for reports that need them later
             (run.log_folder(root) / "wall_seconds.txt").write_text(f"{seconds:.1f}\n")
+            (run.log_folder(root) / "stdout.txt").write_text(result.stdout)
         return run, result.returncode, seconds
 
     with ThreadPoolExecutor(n_jobs) as pool:
@@ -135,6 +136,21 @@ def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2) -> str
     return f"{len(todo)} runs in {minutes:.1f} min, {n_jobs} at a time" + (
         f", {reused} reused from an earlier invocation" if reused else ""
     )
+
+
+def logged_values(run: Run, root: Path, key: str) -> list[float]:
+    """Every value of ``key`` (e.g. ``train/demo_ratio``) in the SB3 log tables a run printed (``--verbose 1``)."""
+    group, name = key.split("/")
+    values, current = [], ""
+    for line in (run.log_folder(root) / "stdout.txt").read_text().splitlines():
+        cells = [cell.strip() for cell in line.strip().strip("|").split("|")]
+        if len(cells) != 2:
+            continue
+        if cells[0].endswith("/") and not cells[1]:
+            current = cells[0].rstrip("/")
+        elif current == group and cells[0] == name:
+            values.append(float(cells[1]))
+    return values
 
 
 def evaluations(run: Run, root: Path) -> dict[str, np.ndarray]:

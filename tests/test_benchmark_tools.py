@@ -278,3 +278,20 @@ def test_evaluations_success_is_exact_for_thresholds(tmp_path: Path) -> None:
              results=np.zeros((2, 20)), ep_lengths=np.full((2, 20), 50), successes=successes)  # fmt: skip
     curve = evaluations(run, tmp_path)
     assert curve["success"].tolist() == [0.9, 0.8] and curve["success"].tolist()[0] >= 0.9
+
+
+def test_logged_values_reads_sb3s_stdout_tables(tmp_path: Path) -> None:
+    from stable_baselines3.common.logger import HumanOutputFormat, Logger
+    from zoo_runs import Run, logged_values
+
+    run = Run("td3", "ReacherPenaltyRandomSparse-v0", "td3.yml", 1, 100, "R2-prioritized")
+    run.log_folder(tmp_path).mkdir(parents=True)
+    with open(run.log_folder(tmp_path) / "stdout.txt", "w") as out:
+        logger = Logger(None, [HumanOutputFormat(out)])
+        for share in (0.5, 0.25, 0.125):
+            logger.record("train/demo_ratio", share)
+            logger.record("rollout/demo_ratio", 9.0)  # same name in another group: not read
+            logger.record("time/fps", 100)
+            logger.dump(1)
+    assert logged_values(run, tmp_path, "train/demo_ratio") == [0.5, 0.25, 0.125]
+    assert logged_values(run, tmp_path, "time/fps") == [100.0, 100.0, 100.0]
