@@ -133,6 +133,8 @@ def evaluate(run: Run, root: Path, checkpoints: list[int], n_fixed: int, n_held_
     }
     if run.label.endswith("-prioritized"):  # the demo share of its batches, logged with --verbose 1
         shares = logged_values(run, root, "train/demo_ratio")
+        while shares and shares[0] == 0.0:  # logged before the first batch was drawn (learning_starts)
+            shares.pop(0)
         if shares:
             tenth, quarter = max(1, len(shares) // 10), max(1, len(shares) // 4)
             result["demo_share"] = [float(np.mean(shares[:tenth])), float(np.mean(shares[-quarter:]))]
@@ -218,7 +220,14 @@ def main() -> None:
     if "residual" in args.methods:
         prepare_bases(root, args.regimes)
     start = time.perf_counter()
-    note = run_all([run for runs in cells.values() for run in runs], root, eval_freq=-1, n_jobs=args.n_jobs)
+    import torch as th
+
+    th.set_num_threads(1)  # the evaluations run in the workers' threads, beside the training processes
+
+    def after(run: Run) -> None:
+        evaluate(run, root, checkpoints, n_fixed, n_held_out)
+
+    note = run_all([run for runs in cells.values() for run in runs], root, eval_freq=-1, n_jobs=args.n_jobs, after=after)
     results = {key: [evaluate(run, root, checkpoints, n_fixed, n_held_out) for run in runs] for key, runs in cells.items()}
     if args.smoke:
         print(json.dumps({f"{k[0]} {k[1]}": [r["held_out"] for r in v] for k, v in results.items()}))

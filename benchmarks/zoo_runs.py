@@ -16,6 +16,7 @@ import shutil
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -102,8 +103,12 @@ def prepare_demos(root: Path, runs: list[Run]) -> None:
                 DemoRecipe.from_spec(spec).load_or_collect(progress_bar=False)
 
 
-def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2) -> str:
-    """Run what is missing; return a note on how many runs ran now and their wall time."""
+def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2, after: Callable[[Run], object] | None = None) -> str:
+    """Run what is missing; return a note on how many runs ran now and their wall time.
+
+    ``after`` is called with each run that finished now, in its worker thread (an evaluation that
+    then overlaps the other workers' training instead of waiting for all of them).
+    """
     root.mkdir(parents=True, exist_ok=True)
     prepare_demos(root, runs)
     todo = [r for r in runs if not r.finished(root)]
@@ -122,6 +127,8 @@ def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2) -> str
         else:  # kept beside the run: its wall time and output, for reports that need them later
             (run.log_folder(root) / "wall_seconds.txt").write_text(f"{seconds:.1f}\n")
             (run.log_folder(root) / "stdout.txt").write_text(result.stdout)
+            if after is not None:
+                after(run)
         return run, result.returncode, seconds
 
     with ThreadPoolExecutor(n_jobs) as pool:
