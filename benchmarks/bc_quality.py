@@ -54,6 +54,37 @@ def success(
     return float(np.mean(results))
 
 
+def batched_success(model: BaseAlgorithm | Any, envs: list[gym.Env], n_episodes: int, first_seed: int = 10_000) -> float:
+    """:func:`success` with ``len(envs)`` episodes stepped together, one batched ``predict`` per step.
+
+    The same episodes (reset seeds ``first_seed, ...``) and rule as :func:`success`, several
+    times faster for a network policy (IBRL's, which runs the critics to choose, most of all);
+    the actions are the same up to the last bits of a batched matrix product (for a
+    batch-independent policy, such as the IK expert, exactly the same).
+
+    :param model: anything with SB3's batched ``predict``
+    :param envs: the envs the episodes run in, reset by seed before each (the id, wrapped as the model's env is)
+    :param n_episodes: how many episodes
+    :param first_seed: reset seed of the first episode
+    :return: the fraction of successful episodes
+    """
+    normalize = model.get_vec_normalize_env() if hasattr(model, "get_vec_normalize_env") else None
+    results: list[bool] = []
+    for start in range(first_seed, first_seed + n_episodes, len(envs)):
+        seeds = range(start, min(start + len(envs), first_seed + n_episodes))
+        obs = {i: envs[i].reset(seed=seed)[0] for i, seed in enumerate(seeds)}
+        while obs:
+            active = sorted(obs)
+            batch = np.stack([obs[i] for i in active])
+            actions = model.predict(normalize.normalize_obs(batch) if normalize is not None else batch, deterministic=True)[0]
+            for i, action in zip(active, actions, strict=True):
+                obs[i], _, terminated, truncated, info = envs[i].step(action)
+                if terminated or truncated:
+                    results.append(bool(info["is_success"]))
+                    del obs[i]
+    return float(np.mean(results))
+
+
 def clone(algo: str, env_id: str, demos, seed: int, n_demos: int) -> BaseAlgorithm:  # type: ignore[no-untyped-def]
     kwargs = {"net_arch": [256, 256]} if algo != "ppo" else {"net_arch": {"pi": [256, 256], "vf": [256, 256]}}
     model = ALGOS[algo]("MlpPolicy", gym.make(env_id), seed=seed, policy_kwargs=kwargs)

@@ -34,7 +34,7 @@ from typing import Any
 
 import d3rlpy_peer
 import numpy as np
-from bc_quality import success
+from bc_quality import batched_success, success
 from report import machine, write_section
 from stats import bootstrap_ci, iqm
 from zoo_runs import Run, logged_values, run_all, shipped_settings, write_variant
@@ -118,17 +118,17 @@ def evaluate(run: Run, root: Path, checkpoints: list[int], n_fixed: int, n_held_
         return dict(json.loads(cache.read_text()))
     from stable_baselines3 import TD3
 
-    env = eval_env(run, root)
+    envs = [eval_env(run, root) for _ in range(100)]  # 100 episodes stepped together, the envs reused
     curve = [
-        success(TD3.load(run.run_dir(root) / f"rl_model_{step}_steps.zip"), ENV_ID, n_fixed, FIXED_SEED, env)
+        batched_success(TD3.load(run.run_dir(root) / f"rl_model_{step}_steps.zip"), envs, n_fixed, FIXED_SEED)
         for step in checkpoints
     ]
     final = TD3.load(run.run_dir(root) / f"{ENV_ID}.zip")
     wall = run.log_folder(root) / "wall_seconds.txt"
     result = {
         "curve": curve,
-        "final_fixed": success(final, ENV_ID, n_fixed, FIXED_SEED, env),
-        "held_out": success(final, ENV_ID, n_held_out, HELD_OUT_SEED, env),
+        "final_fixed": batched_success(final, envs, n_fixed, FIXED_SEED),
+        "held_out": batched_success(final, envs, n_held_out, HELD_OUT_SEED),
         "wall_seconds": float(wall.read_text()) if wall.exists() else float("nan"),
     }
     if run.label.endswith("-prioritized"):  # the demo share of its batches, logged with --verbose 1

@@ -295,3 +295,17 @@ def test_logged_values_reads_sb3s_stdout_tables(tmp_path: Path) -> None:
             logger.dump(1)
     assert logged_values(run, tmp_path, "train/demo_ratio") == [0.5, 0.25, 0.125]
     assert logged_values(run, tmp_path, "time/fps") == [100.0, 100.0, 100.0]
+
+
+def test_batched_success_runs_the_same_episodes_as_success() -> None:
+    import gymnasium as gym
+    from bc_quality import batched_success, success
+
+    from sb3_demos.experts import load_expert
+
+    env_id = "ReacherPenaltyRandomSparse-v0"
+    slow = load_expert("ik", gym.make(env_id), {"max_cartesian_step": 20})  # fails on far targets: not all 1
+    envs = [gym.make(env_id) for _ in range(7)]  # 30 episodes in batches of 7, the last one short
+    expected = success(slow, env_id, 30, 500)
+    assert 0.0 < expected < 1.0 and batched_success(slow, envs, 30, 500) == expected
+    assert batched_success(slow, envs[:1], 30, 500) == expected
