@@ -232,9 +232,15 @@ def main() -> None:
     if args.smoke:
         print(json.dumps({f"{k[0]} {k[1]}": [r["held_out"] for r in v] for k, v in results.items()}))
         return
+    command = f"python benchmarks/beyond_ddpgfd.py --seeds {args.seeds}"
+    if args.regimes != sorted(REGIMES):
+        command += " --regimes " + " ".join(args.regimes)
+    if args.methods != ["vanilla", *METHODS]:
+        command += " --methods " + " ".join(args.methods)
     header = (
-        f"Command: `python benchmarks/beyond_ddpgfd.py --seeds {args.seeds}` ({machine()}; {note}; evaluations "
-        f"{time.perf_counter() - start:.0f} s in all). `{ENV_ID}`, TD3, {n_timesteps} env steps, seeds 1-{args.seeds}."
+        f"Command: `{command}` ({machine()}; {note}; runs and evaluations {time.perf_counter() - start:.0f} s in all). "
+        f"`{ENV_ID}`, TD3, {n_timesteps} env steps, seeds 1-{args.seeds}; the wall seconds of a run are its "
+        "training process's, two runs sharing the two cores."
     )
     rows = [header, ""]
     for regime in ["-", *args.regimes]:
@@ -258,6 +264,7 @@ def main() -> None:
         shares = [r["demo_share"] for r in results.get((regime, "prioritized"), []) if "demo_share" in r]
         if shares:
             first, last = np.mean(shares, axis=0)
+            rows.append("")
             rows.append(f"Prioritised replay's demo share of its batches (mean over {len(shares)} seeds): {first:.2f} in the "
                         f"first tenth of the logged updates, {last:.2f} in the last quarter.\n")  # fmt: skip
         rows.append("")
