@@ -73,7 +73,10 @@ def venv_python() -> Path:
 
 
 def success(algo: Any, n_episodes: int, first_seed: int) -> float:
-    """Deterministic success of a d3rlpy policy over episodes with reset seeds ``first_seed, ...``."""
+    """Deterministic success of a d3rlpy policy over episodes with reset seeds ``first_seed, ...``.
+
+    ``bc_quality.success``'s rule, restated: that module imports SB3, which this venv cannot have.
+    """
     import gymnasium as gym
 
     env = gym.make(ENV_ID)
