@@ -92,19 +92,25 @@ def variant(root: Path, method: str, regime: str, n_timesteps: int) -> str:
     return write_variant(root / "yaml" / f"{regime}_{method}.yml", ENV_ID, settings)
 
 
+def regime_demos(root: Path, regime: str) -> Any:
+    """The regime's demonstrations under ``root`` (collected on first use), the file every run of it reads."""
+    from sb3_demos.recipes import DemoRecipe
+
+    recipe = regime_recipe(regime)
+    return DemoRecipe.from_spec({**recipe, "path": str(root / recipe["path"])}).load_or_collect(progress_bar=False)
+
+
 def prepare_bases(root: Path, regimes: list[str]) -> None:
     """Clone each regime's base once, as ``sb3-demos bc --algo td3`` does (the shipped td3.yml, BC defaults)."""
     from sb3_demos.bc import behaviour_clone
     from sb3_demos.hyperparams import get_path
-    from sb3_demos.recipes import DemoRecipe
     from sb3_demos.zoo import make_zoo_model
 
     for regime in regimes:
         target = root / base_path(regime)
         if target.exists():
             continue
-        recipe = regime_recipe(regime)
-        demos = DemoRecipe.from_spec({**recipe, "path": str(root / recipe["path"])}).load_or_collect(progress_bar=False)
+        demos = regime_demos(root, regime)
         model = make_zoo_model("td3", ENV_ID, str(get_path("td3")), seed=0, verbose=0)
         behaviour_clone(model, demos, progress_bar=False, verbose=0)
         target.parent.mkdir(parents=True, exist_ok=True)

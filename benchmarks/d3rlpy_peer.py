@@ -175,13 +175,10 @@ def run_one(python: Path, regime: str, algo: str, seed: int, smoke: bool) -> tup
 def prepare_demos(regimes: list[str]) -> None:
     """The regimes' demonstration files, the very ones ``beyond_ddpgfd.py``'s runs use."""
     from beyond_ddpgfd import ROOT as SB3_ROOT
-    from beyond_ddpgfd import regime_recipe
-
-    from sb3_demos.recipes import DemoRecipe
+    from beyond_ddpgfd import regime_demos
 
     for regime in regimes:
-        recipe = regime_recipe(regime)
-        DemoRecipe.from_spec({**recipe, "path": str(SB3_ROOT / recipe["path"])}).load_or_collect(progress_bar=False)
+        regime_demos(SB3_ROOT, regime)
 
 
 def main() -> None:
