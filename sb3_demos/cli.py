@@ -111,7 +111,7 @@ def _build_parser() -> argparse.ArgumentParser:
     tune.add_argument("--n-trials", type=int, default=10, help="trials of this worker")
     tune.add_argument("--max-total-trials", type=int, default=None, help="stop when the study has this many (all workers)")
     tune.add_argument("--n-jobs", type=int, default=1, help="trials run in parallel threads by this worker")
-    tune.add_argument("--sampler", choices=["random", "tpe", "skopt", "cmaes"], default="tpe")
+    tune.add_argument("--sampler", choices=["random", "tpe", "auto"], default="tpe", help="rl_zoo3's (auto: optunahub)")
     tune.add_argument("--pruner", choices=["halving", "median", "none"], default="median")
     tune.add_argument("--n-startup-trials", type=int, default=0)
     tune.add_argument("--n-evaluations", type=int, default=2, help="evaluations per trial (for the pruner)")
@@ -119,6 +119,9 @@ def _build_parser() -> argparse.ArgumentParser:
     tune.add_argument("--storage", default=None, help="sqlite:///study.db, postgresql://..., or a journal file *.log")
     tune.add_argument("--study-name", default=None, help="needed with --storage: workers sharing it share the trials")
     tune.add_argument("--knob", nargs="*", default=[], help="name=value | name=low:high | name=off (sb3_demos.tuning)")
+    tune.add_argument(
+        "--fix", nargs="*", default=[], help="name=value: an rl_zoo3 sampler parameter held fixed (e.g. one_minus_gamma=0.1)"
+    )
     tune.add_argument("--log-folder", default="logs")
     tune.add_argument("--seed", type=int, default=0)
     tune.add_argument("--gym-packages", nargs="+", default=[], help="modules that register env ids (as rl_zoo3)")
@@ -257,10 +260,11 @@ def _save_vec_normalize(model: Any, output: str, env_id: str) -> None:
 
 
 def _tune(args: argparse.Namespace) -> None:
-    from sb3_demos.tuning import DemoExperimentManager, check_storage, parse_knob
+    from sb3_demos.tuning import DemoExperimentManager, check_storage, parse_fixed_param, parse_knob
     from sb3_demos.zoo import default_conf_file, import_env_packages
 
     knobs = dict(parse_knob(text) for text in args.knob)
+    fixed = dict(parse_fixed_param(text) for text in args.fix)
     if args.storage is not None:
         if args.study_name is None:
             raise ValueError("--storage needs --study-name (the workers that share it share the study)")
@@ -292,8 +296,12 @@ def _tune(args: argparse.Namespace) -> None:
         config=str(config),
         no_optim_plots=True,
         knobs=knobs,
+        fixed_params=fixed,
     )
     manager.setup_experiment()  # reads the YAML and checks the knobs; no model when optimising
+    manager.check_fixed_params()
+    if manager.fixed_params:
+        print(f"fixed sampler parameters: {manager.fixed_params}")
     print(f"demonstration knobs: {manager.search_space or 'none (the entry uses no demonstration method)'}")
     manager.hyperparameters_optimization()
 

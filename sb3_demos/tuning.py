@@ -218,12 +218,18 @@ class DemoExperimentManager(ExperimentManager):
 
     :param args: as for ``ExperimentManager``
     :param knobs: ``--knob`` settings, knob name -> value, ``[low, high]`` or ``"off"``
+    :param fixed_params: rl_zoo3 sampler parameters held at a value in every trial (``--fix``, e.g.
+        ``{"one_minus_gamma": 0.1}``), through Optuna's ``PartialFixedSampler``; checked against the
+        sampler's parameter names by :meth:`check_fixed_params`
     :param kwargs: ``ExperimentManager``'s keyword arguments
     """
 
-    def __init__(self, *args: Any, knobs: dict[str, Any] | None = None, **kwargs: Any) -> None:
+    def __init__(
+        self, *args: Any, knobs: dict[str, Any] | None = None, fixed_params: dict[str, Any] | None = None, **kwargs: Any
+    ) -> None:
         super().__init__(*args, **kwargs)
         self.knob_overrides = dict(knobs or {})
+        self.fixed_params = dict(fixed_params or {})
         self.search_space: dict[str, Any] = {}
         self.wrapper_spec: list[Any] = []
 
@@ -239,6 +245,71 @@ class DemoExperimentManager(ExperimentManager):
         spec = hyperparams.get("env_wrapper")
         self.wrapper_spec = [] if spec is None else copy.deepcopy(spec if isinstance(spec, list) else [spec])
         return hyperparams, saved
+
+    def sampler_distributions(self, n_samples: int = 20) -> dict[str, Any]:
+        """The parameters rl_zoo3's sampler of this algorithm suggests, with their distributions.
+
+        Found by running the sampler on ``n_samples`` throwaway trials of an in-memory study (a
+        parameter of a branch, e.g. HER's, appears when the entry takes that branch).
+        Call after ``setup_experiment`` (it needs the action space).
+        """
+        import optuna
+        from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
+        from stable_baselines3 import HerReplayBuffer
+
+        verbosity = optuna.logging.get_verbosity()
+        optuna.logging.set_verbosity(optuna.logging.WARNING)
+        try:
+            study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=0))
+            extra = {
+                "using_her_replay_buffer": self._hyperparams.get("replay_buffer_class") == HerReplayBuffer,
+                "her_kwargs": self._hyperparams.get("replay_buffer_kwargs", {}),
+            }
+            distributions: dict[str, Any] = {}
+            for _ in range(n_samples):
+                trial = study.ask()
+                HYPERPARAMS_SAMPLER[self.algo](trial, self.n_actions, 1, extra)
+                study.tell(trial, 0.0)
+                distributions.update(study.trials[-1].distributions)
+        finally:
+            optuna.logging.set_verbosity(verbosity)
+        return distributions
+
+    def check_fixed_params(self) -> None:
+        """``ValueError`` before any trial for a ``--fix`` name the sampler does not suggest or a value it cannot take.
+
+        A number outside the sampler's range is allowed (Optuna's ``PartialFixedSampler`` uses it
+        and warns): that is how a setting the sampler's range misses is kept (a gamma of 0.9).
+        """
+        from optuna.distributions import CategoricalDistribution, IntDistribution
+
+        if not self.fixed_params:
+            return
+        distributions = self.sampler_distributions()
+        for name, value in self.fixed_params.items():
+            if name not in distributions:
+                raise ValueError(
+                    f"--fix {name}: rl_zoo3's {self.algo} sampler has no parameter {name!r}; "
+                    f"it samples {', '.join(sorted(distributions))}"
+                )
+            distribution = distributions[name]
+            if isinstance(distribution, CategoricalDistribution):
+                if value not in distribution.choices:
+                    raise ValueError(f"--fix {name}: {value!r} is not one of {list(distribution.choices)}")
+            elif isinstance(value, (bool, str)) or not isinstance(value, (int, float)):
+                raise ValueError(f"--fix {name}: a number is needed, got {value!r}")
+            elif isinstance(distribution, IntDistribution):
+                if float(value) != int(value):
+                    raise ValueError(f"--fix {name}: an integer is needed, got {value!r}")
+                self.fixed_params[name] = int(value)
+
+    def _create_sampler(self, sampler_method: str) -> Any:
+        sampler = super()._create_sampler(sampler_method)
+        if not self.fixed_params:
+            return sampler
+        import optuna
+
+        return optuna.samplers.PartialFixedSampler(self.fixed_params, sampler)
 
     def objective(self, trial: Any) -> float:
         from rl_zoo3.utils import get_wrapper_class
@@ -264,6 +335,23 @@ def _from_yaml(name: str, value: Any) -> Any:
     if value is False and knob is not None and knob.kind != "bool":
         return "off"
     return value
+
+
+def parse_fixed_param(text: str) -> tuple[str, Any]:
+    """``name=value`` of ``--fix``: an int, a float, ``true``/``false``, ``none`` or a string (a categorical choice)."""
+    name, sep, value = text.partition("=")
+    if not sep or not name or not value:
+        raise ValueError(f"--fix takes name=value (an rl_zoo3 sampler parameter), got {text!r}")
+    if value.lower() in ("true", "false"):
+        return name, value.lower() == "true"
+    if value.lower() == "none":
+        return name, None
+    for kind in (int, float):
+        try:
+            return name, kind(value)
+        except ValueError:
+            pass
+    return name, value
 
 
 def check_storage(storage: str) -> None:

@@ -309,3 +309,30 @@ def test_batched_success_runs_the_same_episodes_as_success() -> None:
     expected = success(slow, env_id, 30, 500)
     assert 0.0 < expected < 1.0 and batched_success(slow, envs, 30, 500) == expected
     assert batched_success(slow, envs[:1], 30, 500) == expected
+
+
+def test_a_trial_is_written_into_the_entry_as_it_trained() -> None:
+    import yaml
+    from tuning_studies import describe, settings_from_trial, verdict
+
+    repo = Path(__file__).resolve().parents[1]
+    entry = yaml.safe_load((repo / "hyperparams" / "td3_residual_bc.yml").read_text())["ReacherPenaltyRandomSparse-v0"]
+    before = yaml.safe_dump(entry)
+    params = {"one_minus_gamma": 0.1, "batch_size_pow": 7, "learning_rate": 3e-4, "train_freq": 4, "tau": 0.02,
+              "noise_type": None, "noise_std": 0.3, "net_arch": "small", "preheat_steps": 250,
+              "preheat_noise_scale": 2.0, "residual_scale": 0.5}  # fmt: skip
+    tuned = settings_from_trial(params, entry)
+    assert yaml.safe_dump(entry) == before  # the entry itself is not changed
+    assert tuned["gamma"] == pytest.approx(0.9) and tuned["batch_size"] == 128 and tuned["learning_rate"] == 3e-4
+    assert tuned["train_freq"] == tuned["gradient_steps"] == 4 and tuned["tau"] == 0.02
+    assert tuned["policy_kwargs"] == "dict(net_arch=[64, 64])"
+    assert (tuned["noise_type"], tuned["noise_std"]) == ("normal", 0.222)  # no sampled noise: the entry's stays
+    assert tuned["callback"] == [{"sb3_demos.preheat.PreheatCallback": {"n_steps": 250, "noise_scale": 2.0}}]
+    wrapper = tuned["env_wrapper"][0]["sb3_demos.wrappers.ResidualActionWrapper"]
+    assert wrapper == {"base": "models/bc_td3_ReacherPenaltyRandomSparse-v0_50.zip", "residual_scale": 0.5}
+    noisy = settings_from_trial({**params, "noise_type": "ornstein-uhlenbeck"}, entry)
+    assert (noisy["noise_type"], noisy["noise_std"]) == ("ornstein-uhlenbeck", 0.3)
+    assert "`batch_size`: 640 -> 128" in describe(tuned, entry) and "`tau`: 0.01 -> 0.02" in describe(tuned, entry)
+    mean, low, high, wins = verdict(np.array([0.8, 0.9, 0.85]), np.array([0.9, 0.95, 0.9]))
+    assert mean == pytest.approx(1 / 15) and 0 < low <= mean <= high and wins
+    assert not verdict(np.array([0.8, 0.9, 0.85]), np.array([0.9, 0.85, 0.85]))[3]

@@ -126,6 +126,11 @@ def test_errors_before_any_trial(tmp_path: Path) -> None:
         (("--knob", "demo_ratio=0.5:1.5"), "outside its domain"),
         (("--storage", "postgresql+psycopg://nobody@127.0.0.1:1/none", "--study-name", "s"), "cannot use the Optuna storage"),
         (("--storage", f"sqlite:///{tmp_path}/s.db"), "--storage needs --study-name"),
+        (("--fix", "gama=0.9"), "rl_zoo3's td3 sampler has no parameter 'gama'; it samples batch_size_pow, learning_rate"),
+        (("--fix", "net_arch=huge"), "--fix net_arch: 'huge' is not one of ['small', 'medium', 'big']"),
+        (("--fix", "train_freq=2.5"), "--fix train_freq: an integer is needed, got 2.5"),
+        (("--fix", "tau=small"), "--fix tau: a number is needed, got 'small'"),
+        (("--fix", "tau"), "--fix takes name=value"),
     ]:
         done = tune(tmp_path, *args)
         _, stderr = done.communicate(timeout=120)
@@ -134,9 +139,9 @@ def test_errors_before_any_trial(tmp_path: Path) -> None:
     assert optuna.get_all_study_summaries(storage) == []  # no study was created
 
 
-def two_workers(cwd: Path, storage: str) -> None:
+def two_workers(cwd: Path, storage: str, fix: tuple[str, ...] = ()) -> list[optuna.trial.FrozenTrial]:
     args = ("-n", "150", "--n-trials", "2", "--n-evaluations", "1", "--storage", storage, "--study-name", "demo",
-            "--knob", "demo_ratio=0.2:0.6", "--sampler", "random", "--pruner", "none")  # fmt: skip
+            "--knob", "demo_ratio=0.2:0.6", "--sampler", "random", "--pruner", "none", *fix)  # fmt: skip
     workers = [tune(cwd, *args, "--seed", str(seed)) for seed in (1, 2)]
     outputs = [worker.communicate(timeout=600) for worker in workers]
     for worker, (_, stderr) in zip(workers, outputs, strict=True):
@@ -150,11 +155,31 @@ def two_workers(cwd: Path, storage: str) -> None:
     assert any("learning_rate" in t.params for t in trials)  # rl_zoo3's own sampler ran too
     assert "demonstration knobs: {'demo_ratio': ('sample', 0.2, 0.6)}" in outputs[0][0]
     assert list((cwd / "logs" / "td3").glob("report_*.csv"))  # rl_zoo3's report (pandas)
+    return trials
 
 
 @pytest.mark.integration
 def test_two_workers_share_an_sqlite_study(seeded_cwd: Path) -> None:
-    two_workers(seeded_cwd, f"sqlite:///{seeded_cwd}/study.db")
+    # and --fix holds rl_zoo3's own parameters, even outside its range (gamma 0.9 < 0.97), in every trial
+    fix = ("--fix", "one_minus_gamma=0.1", "net_arch=small", "noise_type=none")
+    trials = two_workers(seeded_cwd, f"sqlite:///{seeded_cwd}/study.db", fix)
+    for trial in trials:
+        assert trial.params["one_minus_gamma"] == 0.1 and trial.user_attrs["gamma"] == 0.9
+        assert trial.params["net_arch"] == "small" and trial.params["noise_type"] is None
+    assert len({t.params["learning_rate"] for t in trials}) == 4  # the rest is still sampled
+
+
+def test_parse_fixed_param() -> None:
+    from sb3_demos.tuning import parse_fixed_param
+
+    assert parse_fixed_param("train_freq=4") == ("train_freq", 4)
+    assert parse_fixed_param("one_minus_gamma=0.1") == ("one_minus_gamma", 0.1)
+    assert parse_fixed_param("net_arch=medium") == ("net_arch", "medium")
+    assert parse_fixed_param("noise_type=None") == ("noise_type", None)
+    assert parse_fixed_param("use_sde=true") == ("use_sde", True)
+    for bad in ("tau", "=1", "tau="):
+        with pytest.raises(ValueError, match="--fix takes name=value"):
+            parse_fixed_param(bad)
 
 
 def _free_port() -> int:
