@@ -24,6 +24,7 @@ import shutil
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -145,7 +146,9 @@ def settings_from_trial(params: dict[str, Any], entry: dict[str, Any]) -> dict[s
 
     settings = copy.deepcopy(entry)
     replay: Any = optuna.trial.FixedTrial(params)  # rl_zoo3's samplers are typed for Trial; FixedTrial has its suggest_*
-    sampled = HYPERPARAMS_SAMPLER["td3"](replay, 2, 1, {"using_her_replay_buffer": False})
+    with warnings.catch_warnings():  # a value fixed outside rl_zoo3's range (--fix): known, and warned of at the study
+        warnings.filterwarnings("ignore", message=".* is out of the range of the distribution")
+        sampled = HYPERPARAMS_SAMPLER["td3"](replay, 2, 1, {"using_her_replay_buffer": False})
     for key, value in sampled.items():
         if key == "policy_kwargs":
             settings[key] = f"dict(net_arch={value['net_arch']})"

@@ -5,7 +5,8 @@ YAML from ``hyperparams/``, in one shared working directory (so demonstrations a
 once per recipe and cached). A run counts as finished only when rl_zoo3 saved its final model,
 which it does after ``n_timesteps`` steps (``evaluations.npz`` is rewritten at every evaluation,
 so it also exists for a run killed half-way): finished runs are skipped, the folders of
-unfinished ones are deleted and the runs started again.
+unfinished ones (and of runs whose YAML has changed since they ran) are deleted and the runs
+started again.
 """
 
 from __future__ import annotations
@@ -53,8 +54,16 @@ class Run:
         return self.log_folder(root) / self.algo / f"{self.env_id}_1"
 
     def finished(self, root: Path) -> bool:
-        """rl_zoo3 saves ``{env_id}.zip`` once ``learn`` returned, i.e. after ``n_timesteps`` steps."""
-        return (self.run_dir(root) / f"{self.env_id}.zip").is_file()
+        """rl_zoo3 saved ``{env_id}.zip`` (once ``learn`` returned, i.e. after ``n_timesteps`` steps), from this YAML.
+
+        A finished run keeps a copy of the YAML it ran (``conf.yml``): when the YAML has changed
+        since (a shipped entry retuned), the run is stale and runs again. Runs from before the
+        copy was kept count as finished.
+        """
+        if not (self.run_dir(root) / f"{self.env_id}.zip").is_file():
+            return False
+        ran = self.log_folder(root) / "conf.yml"
+        return not ran.exists() or ran.read_text() == self.conf_path().read_text()
 
     def command(self, root: Path, eval_freq: int) -> list[str]:
         return [
@@ -126,6 +135,7 @@ def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2, after:
             print(result.stderr[-2000:], file=sys.stderr)
         else:  # kept beside the run: its wall time and output, for reports that need them later
             (run.log_folder(root) / "wall_seconds.txt").write_text(f"{seconds:.1f}\n")
+            (run.log_folder(root) / "conf.yml").write_text(run.conf_path().read_text())
             (run.log_folder(root) / "stdout.txt").write_text(result.stdout)
             if after is not None:
                 after(run)

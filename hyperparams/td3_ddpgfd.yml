@@ -47,11 +47,28 @@ ReacherPenalty-v0:
       noise_std: 0.1
       seed: 0
 
+# ReacherPenaltyRandomSparse-v0: tuned with sb3-demos tune (benchmarks/tuning_studies.py,
+# docs/benchmarks.md "Tuning the demonstration methods"), two workers on one SQLite study, 30 trials
+# (21 complete, 9 pruned) of 10 000 steps, each worker (--seed 1 and 2) running:
+#   sb3-demos tune --algo td3 --env ReacherPenaltyRandomSparse-v0 --conf-file hyperparams/td3_ddpgfd.yml
+#       -n 10000 --n-evaluations 5 --eval-episodes 100 --sampler tpe --pruner median --n-startup-trials 10
+#       --n-trials 30 --max-total-trials 30 --seed <worker> --storage sqlite:///studies.db
+#       --study-name ReacherPenaltyRandomSparse-v0-ddpgfd
+# Best trial (25) re-measured against the settings before it (the file's TD3 settings, demo_ratio
+# 0.5) on fresh seeds 101-105 at 10 000 steps, 1000 held-out episodes: 0.976-0.997 (IQM 0.991)
+# against 0.702-0.973 (IQM 0.942), paired difference +0.089 [95% CI +0.020, +0.193], and half the
+# wall time (batch 256). Slower at first (0.24-0.45 at 2000 steps against 0.56-0.90), >= 0.92 from
+# 4000 steps on. The values are the trial's, unrounded.
 ReacherPenaltyRandomSparse-v0:
   <<: *td3-ddpgfd
   n_timesteps: 20000
+  learning_rate: 0.0016271660233300378
+  batch_size: 256
+  gamma: 0.9983175272766397
+  tau: 0.0021473919478191077
+  noise_std: 0.16394698962376336
   replay_buffer_kwargs:
-    demo_ratio: 0.5
+    demo_ratio: 0.164248355477535
     demos:
       path: demos/ReacherPenaltyRandomSparse-v0_ik_1000.npz
       env_id: ReacherPenaltyRandomSparse-v0

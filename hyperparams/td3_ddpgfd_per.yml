@@ -6,6 +6,8 @@
 # otherwise as hyperparams/td3_ddpgfd.yml (same 1000 IK demonstrations, noise std 0.1).
 # DemoBufferCallback hands the buffer the model whose TD errors set the priorities. Not yet
 # measured against the other methods.
+# On ReacherPenaltyRandomSparse-v0 these are td3_ddpgfd.yml's settings from before its tuning
+# (hyperparams/td3.yml's TD3 settings, demo_ratio 0.5): the study tuned DDPGfD alone.
 
 ReacherPenaltySparse-v0: &td3-per
   n_timesteps: 3000

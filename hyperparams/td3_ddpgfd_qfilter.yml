@@ -3,6 +3,8 @@
 # rates above the actor's own action (sb3_demos.bc.BCRegularizerCallback, q_filter: true,
 # TD3+BC's weight alpha 2.5; logs train/q_filter_kept). The same 1000 IK demonstrations feed both.
 # Not yet measured against the other methods on these ids (on FetchPush-v4: docs/benchmarks.md).
+# On ReacherPenaltyRandomSparse-v0 these are td3_ddpgfd.yml's settings from before its tuning
+# (hyperparams/td3.yml's TD3 settings, demo_ratio 0.5): the study tuned DDPGfD alone.
 
 ReacherPenaltySparse-v0: &td3-qfilter
   n_timesteps: 3000

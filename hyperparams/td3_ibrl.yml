@@ -8,6 +8,8 @@
 # are half of every batch, as IBRL's reference code puts them in its replay buffer too). The cloning
 # uses the BC budget of hyperparams/td3_bc.yml (at most 50 epochs, batch 512, patience 5).
 # A continued run (rl_zoo3.train -i) keeps its IL policy: it is saved with the model.
+# On ReacherPenaltyRandomSparse-v0 these are td3_ddpgfd.yml's settings from before its tuning
+# (hyperparams/td3.yml's TD3 settings, demo_ratio 0.5): the study tuned DDPGfD alone.
 
 ReacherPenaltySparse-v0: &td3-ibrl
   n_timesteps: 3000

@@ -8,6 +8,8 @@
 # the 10-critic ensemble at batch 256 takes ~45 ms on one core, about 15 min per 10 000 env steps.
 # Settings otherwise as hyperparams/td3_ddpgfd.yml. Not yet tuned or measured against the other
 # methods: a starting point.
+# On ReacherPenaltyRandomSparse-v0 these are td3_ddpgfd.yml's settings from before its tuning
+# (hyperparams/td3.yml's TD3 settings, demo_ratio 0.5): the study tuned DDPGfD alone.
 
 ReacherPenaltySparse-v0: &td3-rlpd
   n_timesteps: 3000

@@ -75,6 +75,16 @@ def test_resume_reruns_a_run_killed_after_its_first_evaluation(tmp_path: Path) -
     assert not (partial.parent / "ReacherPenaltySparse-v0_2").exists()
     assert run_all([run], tmp_path, eval_freq=30, n_jobs=1).startswith("0 runs in")  # finished: skipped
 
+    # a changed YAML makes the finished run stale: it runs again, from the new file
+    conf = tmp_path / "variant.yml"
+    conf.write_text((Path(__file__).resolve().parents[1] / "hyperparams" / "td3.yml").read_text())
+    variant = Run("td3", "ReacherPenaltySparse-v0", str(conf), 0, 60, "variant")
+    run_all([variant], tmp_path, eval_freq=30, n_jobs=1)
+    assert variant.finished(tmp_path) and (variant.log_folder(tmp_path) / "conf.yml").read_text() == conf.read_text()
+    conf.write_text(conf.read_text().replace("learning_starts: 100", "learning_starts: 50", 1))
+    assert not variant.finished(tmp_path)
+    assert run_all([variant], tmp_path, eval_freq=30, n_jobs=1).startswith("1 runs in") and variant.finished(tmp_path)
+
 
 def test_training_episodes_need_the_info_keywords(tmp_path: Path) -> None:
     run = Run("td3", "ReacherPenaltySparse-v0", "td3.yml", 0, 100, "x")
