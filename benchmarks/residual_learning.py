@@ -27,6 +27,7 @@ D. (``--variants``) variants of ``scale 0.2, noise 2 deg, gamma 0.9`` on its wor
 from __future__ import annotations
 
 import argparse
+import copy
 import os
 import subprocess
 import sys
@@ -69,7 +70,7 @@ B_SETTINGS: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
     "scale 0.2, noise 0.4 deg, gamma 0.99": ("bc50_base", {"gamma": 0.99, "noise_std": 0.0667}, {"residual_scale": 0.2}),
     "scale 0.2, noise 2 deg, gamma 0.99": ("bc50_noise2deg", {"gamma": 0.99, "noise_std": 0.333}, {"residual_scale": 0.2}),
     "scale 0.2, noise 2 deg, gamma 0.9": ("bc50_gamma0.9", {"noise_std": 0.333}, {"residual_scale": 0.2}),
-    "scale 0.3, noise 2 deg, gamma 0.9, as shipped": ("bc50_scale0.3", {}, {}),
+    "scale 0.3, noise 2 deg, gamma 0.9, as shipped before tuning": ("bc50_scale0.3", {}, {}),
 }
 SHIPPED = next(name for name, (_, changes, wrapper_changes) in B_SETTINGS.items() if not changes and not wrapper_changes)
 
@@ -81,10 +82,24 @@ def changed(config: dict[str, Any], changes: dict[str, Any], wrapper_changes: di
     return config
 
 
+# B and C measured the entry as it was before the tuning study (benchmarks/tuning_studies.py);
+# the shipped entry has carried the study's settings since: these put the earlier ones back
+BEFORE_TUNING: dict[str, Any] = {
+    "learning_rate": 1e-3, "batch_size": 640, "tau": 0.01, "train_freq": 1, "gradient_steps": 1,
+    "callback": [{"sb3_demos.preheat.PreheatCallback": {"n_steps": 600, "noise_scale": 5.0}}],
+}  # fmt: skip
+BEFORE_TUNING_WRAPPER = {"residual_scale": 0.3}
+
+
+def entry_before_tuning() -> dict[str, Any]:
+    """``td3_residual_bc.yml``'s entry of the random-target id as B and C measured it."""
+    return changed(shipped_settings("td3_residual_bc.yml", RANDOM_ID), copy.deepcopy(BEFORE_TUNING), BEFORE_TUNING_WRAPPER)
+
+
 def b_settings(name: str) -> dict[str, Any]:
-    """The YAML settings of one of B's settings: the shipped ones with that setting's changes."""
+    """The YAML settings of one of B's settings: the entry before tuning with that setting's changes."""
     _, changes, wrapper_changes = B_SETTINGS[name]
-    return changed(shipped_settings("td3_residual_bc.yml", RANDOM_ID), changes, wrapper_changes)
+    return changed(entry_before_tuning(), changes, wrapper_changes)
 
 
 def reference_settings() -> dict[str, Any]:
@@ -101,9 +116,8 @@ def weak_runs(root: Path, n_seeds: int) -> list[tuple[str, Run, dict[str, Any]]]
     runs = []
     for name, (label, changes, wrapper_changes) in B_SETTINGS.items():
         config = b_settings(name)
-        conf, extra = "td3_residual_bc.yml", CHECKPOINTS
-        if changes or wrapper_changes:
-            conf, extra = write_variant(root / f"td3_residual_{label}.yml", RANDOM_ID, config), ()
+        conf = write_variant(root / f"td3_residual_{label}.yml", RANDOM_ID, config)
+        extra = () if changes or wrapper_changes else CHECKPOINTS
         runs += [
             (name, Run("td3", RANDOM_ID, conf, s, WEAK_STEPS, label, extra), wrapper_kwargs_of(config)) for s in range(n_seeds)
         ]

@@ -54,15 +54,38 @@ ReacherPenalty-v0:
         base: models/bc_td3_ReacherPenalty-v0_50.zip
         residual_scale: 0.2
 
+# ReacherPenaltyRandomSparse-v0, then tuned with sb3-demos tune (benchmarks/tuning_studies.py,
+# docs/benchmarks.md "Tuning the demonstration methods"): two workers on one SQLite study, 30 trials
+# (22 complete, 8 pruned) of 10 000 steps on the 50-demo base, gamma held at 0.9, each worker
+# (--seed 1 and 2) running:
+#   sb3-demos tune --algo td3 --env ReacherPenaltyRandomSparse-v0 --conf-file hyperparams/td3_residual_bc.yml
+#       -n 10000 --n-evaluations 5 --eval-episodes 100 --sampler tpe --pruner median --n-startup-trials 10
+#       --n-trials 30 --max-total-trials 30 --seed <worker> --storage sqlite:///studies.db
+#       --study-name ReacherPenaltyRandomSparse-v0-residual --fix one_minus_gamma=0.1
+# Best trial (22) re-measured against the settings above (scale 0.3, batch 640, lr 1e-3, tau 0.01,
+# one gradient step per step, 600 pre-heating steps at noise x5) on fresh seeds 101-105 at 10 000
+# steps, 1000 held-out episodes: 0.903-0.974 (IQM 0.961) against 0.873-0.940 (IQM 0.914), paired
+# difference +0.041 [95% CI +0.014, +0.075], a third of the wall time (batch 64, 9 gradient steps
+# every 9 env steps). It uses a much larger residual (scale 0.81: up to 24 degrees of correction
+# per step), so the noise std 0.222 is ~5 degrees of executed joint step. Values the trial's, unrounded.
 ReacherPenaltyRandomSparse-v0:
   <<: *td3-residual-bc
   n_timesteps: 20000
+  learning_rate: 0.001285034816074692
+  batch_size: 64
   gamma: 0.9
+  tau: 0.03441006671256914
+  train_freq: 9
+  gradient_steps: 9
   noise_std: 0.222
   env_wrapper:
     - sb3_demos.wrappers.ResidualActionWrapper:
         base: models/bc_td3_ReacherPenaltyRandomSparse-v0_50.zip
-        residual_scale: 0.3
+        residual_scale: 0.8098882408115389
+  callback:
+    - sb3_demos.preheat.PreheatCallback:
+        n_steps: 340
+        noise_scale: 2.1667637668202384
 
 ReacherPenaltyRandom-v0:
   <<: *td3-residual-bc

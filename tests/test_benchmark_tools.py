@@ -145,15 +145,20 @@ def test_residual_settings_change_only_what_they_name(tmp_path: Path) -> None:
         WRAPPER,
         b_settings,
         d_run,
+        entry_before_tuning,
         reference_settings,
         variant_run,
         weak_runs,
     )
     from zoo_runs import shipped_settings
 
-    shipped = shipped_settings("td3_residual_bc.yml", RANDOM_ID)
-    # B: the shipped setting unchanged, the others differ from it in what they name only
+    # B: the entry as it was before the tuning study unchanged, the others differ from it in what they name only
+    shipped = entry_before_tuning()
     assert b_settings(SHIPPED) == shipped and B_SETTINGS[SHIPPED][1:] == ({}, {})
+    tuned = shipped_settings("td3_residual_bc.yml", RANDOM_ID)
+    assert _differing(shipped, tuned) == {"learning_rate", "batch_size", "tau", "train_freq", "gradient_steps", "callback",
+                                          "env_wrapper"}  # fmt: skip
+    assert shipped["env_wrapper"][0][WRAPPER] == {**tuned["env_wrapper"][0][WRAPPER], "residual_scale": 0.3}
     for name, (_, changes, wrapper_changes) in B_SETTINGS.items():
         settings = b_settings(name)
         assert _differing(settings, shipped) <= set(changes) | {"env_wrapper"}
@@ -342,7 +347,9 @@ def test_a_trial_is_written_into_the_entry_as_it_trained() -> None:
     assert wrapper == {"base": "models/bc_td3_ReacherPenaltyRandomSparse-v0_50.zip", "residual_scale": 0.5}
     noisy = settings_from_trial({**params, "noise_type": "ornstein-uhlenbeck"}, entry)
     assert (noisy["noise_type"], noisy["noise_std"]) == ("ornstein-uhlenbeck", 0.3)
-    assert "`batch_size`: 640 -> 128" in describe(tuned, entry) and "`tau`: 0.01 -> 0.02" in describe(tuned, entry)
+    changes = describe(tuned, entry)
+    assert f"`batch_size`: {entry['batch_size']} -> 128" in changes and "`learning_rate`:" in changes
+    assert "`gamma`" not in changes and "`policy`" not in changes  # what the trial left as the entry had it
     mean, low, high, wins = verdict(np.array([0.8, 0.9, 0.85]), np.array([0.9, 0.95, 0.9]))
     assert mean == pytest.approx(1 / 15) and 0 < low <= mean <= high and wins
     assert not verdict(np.array([0.8, 0.9, 0.85]), np.array([0.9, 0.85, 0.85]))[3]
