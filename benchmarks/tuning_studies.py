@@ -7,8 +7,9 @@ file (``benchmarks/results/tuning/studies.db``) until it has ``--n-trials`` tria
 count, as in rl_zoo3's ``--max-total-trials``), on ``ReacherPenaltyRandomSparse-v0`` with the
 shipped YAML entry, 10 000 env steps per trial, 5 evaluations of 100 episodes (the objective is
 rl_zoo3's: the mean return of the last one), TPE with 10 random start-up trials, median pruner.
-Then the best trial's settings are written into a copy of the shipped entry, and both (shipped
-and tuned, 10 000 steps) are trained on fresh seeds (101 ..) in the same invocation and evaluated
+Then the best trial's settings are written into a copy of the entry as it was when the study ran
+(``yaml/{study}_shipped.yml``, kept: the baseline stays put after the tuned settings are shipped),
+and both (10 000 steps) are trained on fresh seeds (101 ..) in the same invocation and evaluated
 as in ``beyond_ddpgfd.py``: checkpoints every 1000 steps on 200 fixed episodes, the final model on
 1000 held-out episodes. Resumable: a study continues where it stopped (trials a killed worker left
 running are marked failed and not counted), finished runs and evaluations are kept.
@@ -82,7 +83,6 @@ def load_study(name: str) -> Any:
 
 def run_study(name: str, n_trials: int, n_workers: int) -> float:
     """Run the workers until the study has ``n_trials`` trials; return this invocation's wall seconds."""
-    import optuna
     from optuna.trial import TrialState
 
     try:
@@ -105,7 +105,6 @@ def run_study(name: str, n_trials: int, n_workers: int) -> float:
     codes = [worker.wait() for worker in workers]
     if any(codes):
         raise RuntimeError(f"study {name}: workers exited with {codes}; see {ROOT}/study-{name}-w*.txt")
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
     return time.perf_counter() - start
 
 
