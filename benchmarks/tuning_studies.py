@@ -20,7 +20,6 @@ from __future__ import annotations
 import argparse
 import copy
 import json
-import os
 import shutil
 import subprocess
 import sys
@@ -34,7 +33,7 @@ import yaml
 from beyond_ddpgfd import ENV_ID, base_path, cell_row, evaluate, prepare_bases
 from report import machine, write_section
 from stats import bootstrap_ci
-from zoo_runs import Run, prepare_demos, run_all, shipped_settings, write_variant
+from zoo_runs import Run, prepare_demos, run_all, shipped_settings, worker_env, write_variant
 
 ROOT = Path(__file__).resolve().parent / "results" / "tuning"
 STORAGE = f"sqlite:///{ROOT / 'studies.db'}"
@@ -95,7 +94,7 @@ def run_study(name: str, n_trials: int, n_workers: int) -> float:
         counted = study.get_trials(states=[TrialState.COMPLETE, TrialState.PRUNED])
         if len(counted) >= n_trials:
             return 0.0
-    env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "SDL_VIDEODRIVER": "dummy"}
+    env = worker_env()
     start = time.perf_counter()
     workers = []
     for worker in range(1, n_workers + 1):

@@ -112,6 +112,11 @@ def prepare_demos(root: Path, runs: list[Run]) -> None:
                 DemoRecipe.from_spec(spec).load_or_collect(progress_bar=False)
 
 
+def worker_env() -> dict[str, str]:
+    """The environment of a benchmark's worker process: one torch / BLAS thread, headless rendering."""
+    return {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "SDL_VIDEODRIVER": "dummy"}
+
+
 def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2, after: Callable[[Run], object] | None = None) -> str:
     """Run what is missing; return a note on how many runs ran now and their wall time.
 
@@ -124,7 +129,7 @@ def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2, after:
     for run in todo:  # a killed run's partial folder: rl_zoo3 would number the rerun _2
         shutil.rmtree(run.log_folder(root), ignore_errors=True)
     print(f"{len(runs) - len(todo)} of {len(runs)} runs already done; running {len(todo)} on {n_jobs} workers")
-    env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "SDL_VIDEODRIVER": "dummy"}
+    env = worker_env()
     start = time.perf_counter()
 
     def one(run: Run) -> tuple[Run, int, float]:
