@@ -133,6 +133,7 @@ def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2, after:
     start = time.perf_counter()
 
     def one(run: Run) -> tuple[Run, int, float]:
+        conf_text = run.conf_path().read_text()  # the YAML as the run reads it (kept if it finishes)
         t0 = time.perf_counter()
         result = subprocess.run(run.command(root, eval_freq), cwd=root, env=env, capture_output=True, text=True)
         seconds = time.perf_counter() - t0
@@ -140,7 +141,7 @@ def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2, after:
             print(result.stderr[-2000:], file=sys.stderr)
         else:  # kept beside the run: its wall time and output, for reports that need them later
             (run.log_folder(root) / "wall_seconds.txt").write_text(f"{seconds:.1f}\n")
-            (run.log_folder(root) / "conf.yml").write_text(run.conf_path().read_text())
+            (run.log_folder(root) / "conf.yml").write_text(conf_text)
             (run.log_folder(root) / "stdout.txt").write_text(result.stdout)
             if after is not None:
                 after(run)
