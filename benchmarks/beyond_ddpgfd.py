@@ -1,6 +1,7 @@
 """Random targets: beyond DDPGfD. IBRL, RLPD-style critics, prioritised replay and the Q-filter in three demo regimes.
 
-    python benchmarks/beyond_ddpgfd.py [--seeds 5] [--regimes R1 R2 R3] [--methods ddpgfd ibrl ...] [--n-jobs 2]
+    python benchmarks/beyond_ddpgfd.py [--seeds 5] [--ten-seeds ddpgfd residual] [--regimes R1 R2 R3]
+        [--methods ddpgfd ibrl ...] [--report-only] [--n-jobs 2]
 
 ``ReacherPenaltyRandomSparse-v0``, TD3, 10 000 env steps, every method from its shipped YAML
 (the entry of this id) with only the demonstration recipe and the budget changed:
@@ -20,7 +21,10 @@ Checkpoints every 1000 steps are evaluated afterwards on 200 fixed episodes (res
 success on the held-out episodes is measured beside each regime. Per cell: IQM over seeds with a
 95% bootstrap interval, the steps and wall seconds to the first checkpoint >= 0.9, the lowest
 checkpoint after it. Resumable: finished runs and their evaluations are kept under
-``benchmarks/results/beyond_ddpgfd``. ``--smoke`` runs a tiny budget into a scratch folder (to
+``benchmarks/results/beyond_ddpgfd``. ``--regimes`` / ``--methods`` choose what runs now; the
+report always has every cell, from the runs kept (a cell with none says it has not run yet;
+a run whose YAML changed since does not count). ``--ten-seeds`` gives the named methods 10
+seeds in R2 and R3 (the issue's best two and DDPGfD). ``--smoke`` runs a tiny budget into a scratch folder (to
 check the pipeline), without writing the report.
 """
 
@@ -56,6 +60,7 @@ METHODS = {
     "prioritized": ("prioritised (DDPGfD PER)", "td3_ddpgfd_per.yml"),
 }
 FIXED_SEED, HELD_OUT_SEED = 10_000, 20_000
+Cells = dict[tuple[str, str], list[Run]]  # (regime, method) -> its runs; ("-", "vanilla") uses no demonstrations
 
 
 def regime_recipe(regime: str) -> dict[str, Any]:
@@ -178,7 +183,7 @@ def demonstrator_success(regime: str, n_episodes: int) -> float:
     return success(expert, ENV_ID, n_episodes, HELD_OUT_SEED)
 
 
-def cell_row(label: str, results: list[dict[str, Any]], checkpoints: list[int]) -> str:
+def cell_row(label: str, results: list[dict[str, Any]], checkpoints: list[int], planned: int | None = None) -> str:
     held_out = np.array([r["held_out"] for r in results])
     low, high = bootstrap_ci(held_out, iqm) if len(held_out) > 1 else (held_out[0], held_out[0])
     firsts, lows, walls = [], [], []
@@ -191,7 +196,8 @@ def cell_row(label: str, results: list[dict[str, Any]], checkpoints: list[int]) 
             wall = r.get("curve_wall")
             walls.append(wall[reached[0]] if wall else r["wall_seconds"] * checkpoints[reached[0]] / checkpoints[-1])
             lows.append(min(r["curve"][reached[0] :]))
-    cells = [label, str(len(results)), f"{iqm(held_out):.3f} [{low:.3f}, {high:.3f}]"]
+    seeds = str(len(results)) if planned in (None, len(results)) else f"{len(results)} of {planned} (the rest not run yet)"
+    cells = [label, seeds, f"{iqm(held_out):.3f} [{low:.3f}, {high:.3f}]"]
     if firsts:
         cells += [f"{np.median(firsts):.0f} ({len(firsts)}/{len(results)})", f"{np.median(walls):.0f} s", f"{min(lows):.3f}"]
     else:
@@ -202,29 +208,26 @@ def cell_row(label: str, results: list[dict[str, Any]], checkpoints: list[int]) 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--ten-seeds", nargs="*", choices=list(METHODS), default=[], metavar="METHOD",
+                        help="methods whose R2 and R3 cells get 10 seeds (the best two and DDPGfD)")  # fmt: skip
     parser.add_argument("--regimes", nargs="+", choices=sorted(REGIMES), default=sorted(REGIMES))
     parser.add_argument("--methods", nargs="+", choices=["vanilla", *METHODS], default=["vanilla", *METHODS])
+    parser.add_argument("--report-only", action="store_true", help="run nothing; rewrite the report from what is kept")
     parser.add_argument("--n-jobs", type=int, default=2)
     parser.add_argument("--smoke", action="store_true", help="300 steps, 1 seed, 5 evaluation episodes, scratch folder")
     args = parser.parse_args()
     n_timesteps, save_freq, n_fixed, n_held_out = (300, 100, 5, 5) if args.smoke else (10_000, 1000, 200, 1000)
     root = Path("/tmp/beyond_ddpgfd_smoke") if args.smoke else ROOT
-    seeds = range(1, 2 if args.smoke else args.seeds + 1)
     checkpoints = list(range(save_freq, n_timesteps + 1, save_freq))
-    extra = ("--save-freq", str(save_freq))
-    cells: dict[tuple[str, str], list[Run]] = {}
-    if "vanilla" in args.methods:
-        conf = _vanilla(root, n_timesteps)
-        cells[("-", "vanilla")] = [Run("td3", ENV_ID, conf, s, n_timesteps, "vanilla", extra) for s in seeds]
-    for regime in args.regimes:
-        for method in (m for m in args.methods if m != "vanilla"):
-            conf = variant(root, method, regime, n_timesteps)
-            logs = ("--verbose", "1") if method == "prioritized" else ()  # its demo share, from SB3's log
-            cells[(regime, method)] = [
-                Run("td3", ENV_ID, conf, s, n_timesteps, f"{regime}-{method}", (*extra, *logs)) for s in seeds
-            ]
-    if "residual" in args.methods:
-        prepare_bases(root, args.regimes)
+    cells = all_cells(root, n_timesteps, save_freq, 1 if args.smoke else args.seeds, args.ten_seeds)
+    selected = [] if args.report_only else [
+        run for (regime, method), runs in cells.items()
+        if method in args.methods and (regime in args.regimes or method == "vanilla")
+        for run in (runs[:1] if args.smoke else runs)
+    ]  # fmt: skip
+    if args.smoke:
+        cells = {key: runs[:1] for key, runs in cells.items()}
+    prepare_bases(root, sorted({run.label.split("-")[0] for run in selected if run.label.endswith("-residual")}))
     start = time.perf_counter()
     import torch as th
 
@@ -233,37 +236,44 @@ def main() -> None:
     def after(run: Run) -> None:
         evaluate(run, root, checkpoints, n_fixed, n_held_out)
 
-    note = run_all([run for runs in cells.values() for run in runs], root, eval_freq=-1, n_jobs=args.n_jobs, after=after)
-    results = {key: [evaluate(run, root, checkpoints, n_fixed, n_held_out) for run in runs] for key, runs in cells.items()}
+    note = run_all(selected, root, eval_freq=-1, n_jobs=args.n_jobs, after=after) if selected else "no runs"
+    # every cell of the table, from the runs kept (finished from the current YAMLs), run now or before
+    results = {
+        key: [evaluate(run, root, checkpoints, n_fixed, n_held_out) for run in runs if run.finished(root)]
+        for key, runs in cells.items()
+    }
     if args.smoke:
-        print(json.dumps({f"{k[0]} {k[1]}": [r["held_out"] for r in v] for k, v in results.items()}))
+        print(json.dumps({f"{k[0]} {k[1]}": [r["held_out"] for r in v] for k, v in results.items() if v}))
         return
     command = f"python benchmarks/beyond_ddpgfd.py --seeds {args.seeds}"
-    if args.regimes != sorted(REGIMES):
-        command += " --regimes " + " ".join(args.regimes)
-    if args.methods != ["vanilla", *METHODS]:
-        command += " --methods " + " ".join(args.methods)
+    if args.ten_seeds:
+        command += " --ten-seeds " + " ".join(args.ten_seeds)
     header = (
-        f"Command: `{command}` ({machine()}; {note}; runs and evaluations {time.perf_counter() - start:.0f} s in all). "
-        f"`{ENV_ID}`, TD3, {n_timesteps} env steps, seeds 1-{args.seeds}; the wall seconds of a run are its "
-        "training process's, two runs sharing the two cores."
+        f"Command: `{command}` (runs what is missing, then writes this section; {machine()}; last invocation: {note}, "
+        f"runs and evaluations {time.perf_counter() - start:.0f} s). `{ENV_ID}`, TD3, {n_timesteps} env steps, "
+        f"seeds 1-{args.seeds} (1-10 where the seeds column says 10); the wall seconds of a run are its training process's, "
+        "two runs sharing the two cores."
     )
     rows = [header, ""]
-    for regime in ["-", *args.regimes]:
+    for regime in ["-", *sorted(REGIMES)]:
         keys = [key for key in cells if key[0] == regime]
-        if not keys:
-            continue
         title = "no demonstrations" if regime == "-" else f"{regime}: {_describe(regime)}"
         if regime != "-":
             title += f"; the demonstrator without noise: {demonstrator_success(regime, n_held_out):.1%} held out"
         rows += [f"**{title}**", "", "| method | seeds | held-out success, IQM [95% CI] | first >= 0.9 (steps, median) "
                  "| wall s to it (median) | lowest after it |", "|---|---|---|---|---|---|"]  # fmt: skip
-        rows += [cell_row("vanilla" if key[1] == "vanilla" else METHODS[key[1]][0], results[key], checkpoints) for key in keys]
+        for key in keys:
+            label = "vanilla" if key[1] == "vanilla" else METHODS[key[1]][0]
+            done, planned = results[key], len(cells[key])
+            if not done:
+                rows.append(f"| {label} | not run yet (0 of {planned}) | | | | |")
+            else:
+                rows.append(cell_row(label, done, checkpoints, planned))
         if regime != "-":
             for algo, label in d3rlpy_peer.ALGOS.items():
-                peer = d3rlpy_peer.load_results(regime, algo, seeds)
+                peer = d3rlpy_peer.load_results(regime, algo, range(1, args.seeds + 1))
                 rows.append(
-                    cell_row(label, peer, checkpoints)
+                    cell_row(label, peer, checkpoints, args.seeds)
                     if peer
                     else f"| {label} | not run yet (`python benchmarks/d3rlpy_peer.py`) | | | | |"
                 )
@@ -275,6 +285,22 @@ def main() -> None:
                         f"first tenth of the logged updates, {last:.2f} in the last quarter.\n")  # fmt: skip
         rows.append("")
     write_section("beyond-ddpgfd", "## Random targets: beyond DDPGfD\n\n" + "\n".join(rows))
+
+
+def all_cells(root: Path, n_timesteps: int, save_freq: int, n_seeds: int, ten_seeds: list[str]) -> Cells:
+    """Every (regime, method) cell of the table and its runs: ``n_seeds`` seeds, 10 for ``ten_seeds`` in R2 and R3."""
+    extra = ("--save-freq", str(save_freq))
+    cells = {("-", "vanilla"): [Run("td3", ENV_ID, _vanilla(root, n_timesteps), s, n_timesteps, "vanilla", extra)
+                                for s in range(1, n_seeds + 1)]}  # fmt: skip
+    for regime in sorted(REGIMES):
+        for method in METHODS:
+            conf = variant(root, method, regime, n_timesteps)
+            logs = ("--verbose", "1") if method == "prioritized" else ()  # its demo share, from SB3's log
+            seeds = range(1, (max(n_seeds, 10) if method in ten_seeds and regime in ("R2", "R3") else n_seeds) + 1)
+            cells[(regime, method)] = [
+                Run("td3", ENV_ID, conf, s, n_timesteps, f"{regime}-{method}", (*extra, *logs)) for s in seeds
+            ]
+    return cells
 
 
 def _vanilla(root: Path, n_timesteps: int) -> str:

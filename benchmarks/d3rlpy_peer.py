@@ -46,12 +46,10 @@ def result_path(regime: str, algo: str, seed: int) -> Path:
     return ROOT / f"{regime}-{algo}" / f"seed{seed}" / "evaluation.json"
 
 
-def load_results(regime: str, algo: str, seeds: range) -> list[dict[str, Any]] | None:
-    """The cached results of one cell, or ``None`` if a seed is missing."""
+def load_results(regime: str, algo: str, seeds: range) -> list[dict[str, Any]]:
+    """The cached results of one cell, for the seeds that have run (in seed order)."""
     paths = [result_path(regime, algo, seed) for seed in seeds]
-    if not all(path.exists() for path in paths):
-        return None
-    return [json.loads(path.read_text()) for path in paths]
+    return [json.loads(path.read_text()) for path in paths if path.exists()]
 
 
 def venv_python() -> Path:

@@ -86,8 +86,10 @@ def write_variant(path: Path, env_id: str, settings: dict[str, Any]) -> str:
     """Write a one-env-id YAML (a generated variant of a shipped one); return its path for ``Run.conf``."""
     import yaml
 
+    text = yaml.safe_dump({env_id: settings}, sort_keys=False)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(yaml.safe_dump({env_id: settings}, sort_keys=False))
+    if not path.exists() or path.read_text() != text:  # unchanged: not rewritten under a run that may be reading it
+        path.write_text(text)
     return str(path)
 
 

@@ -248,6 +248,24 @@ def test_beyond_ddpgfd_cells_change_only_the_recipe_and_the_budget(tmp_path: Pat
     assert regime_recipe("R3")["expert_kwargs"] == {"max_cartesian_step": 20} and regime_recipe("R2")["n_episodes"] == 50
 
 
+def test_beyond_ddpgfd_table_has_every_cell_and_ten_seeds_where_asked(tmp_path: Path) -> None:
+    from beyond_ddpgfd import METHODS, REGIMES, all_cells, cell_row
+
+    cells = all_cells(tmp_path, 1234, 100, 5, ["ddpgfd", "residual"])
+    assert set(cells) == {("-", "vanilla")} | {(regime, method) for regime in REGIMES for method in METHODS}
+    for (regime, method), runs in cells.items():
+        ten = method in ("ddpgfd", "residual") and regime in ("R2", "R3")
+        assert [run.seed for run in runs] == list(range(1, 11 if ten else 6)), (regime, method)
+        assert len({run.log_folder(tmp_path) for run in runs}) == len(runs)
+        assert all(run.n_timesteps == 1234 and run.extra[:2] == ("--save-freq", "100") for run in runs)
+    # a cell with fewer finished seeds than planned says so; IQM and the first checkpoint >= 0.9 from what ran
+    results = [{"held_out": value, "curve": [0.5, 0.95, 0.92], "wall_seconds": 30.0} for value in (0.9, 0.95, 1.0)]
+    row = cell_row("DDPGfD", results, [100, 200, 300], 10).split(" | ")
+    assert row[1] == "3 of 10 (the rest not run yet)" and row[2].startswith("0.950 [")
+    assert row[3:] == ["200 (3/3)", "20 s", "0.920 |"]
+    assert cell_row("DDPGfD", results, [100, 200, 300], 3).split(" | ")[1] == "3"
+
+
 def test_fetch_push_ablations_change_only_what_they_name(tmp_path: Path) -> None:
     import yaml
     from fetch_learning import ablation, settings_of
