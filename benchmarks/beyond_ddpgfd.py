@@ -269,6 +269,7 @@ def main() -> None:
                 rows.append(f"| {label} | not run yet (0 of {planned}) | | | | |")
             else:
                 rows.append(cell_row(label, done, checkpoints, planned))
+        peers: dict[str, list[dict[str, Any]]] = {}
         if regime != "-":
             for algo, label in d3rlpy_peer.ALGOS.items():
                 peer = d3rlpy_peer.load_results(regime, algo, range(1, args.seeds + 1))
@@ -277,6 +278,10 @@ def main() -> None:
                     if peer
                     else f"| {label} | not run yet (`python benchmarks/d3rlpy_peer.py`) | | | | |"
                 )
+                if len(peer) == args.seeds:
+                    peers[label] = peer
+            complete = {key[1]: results[key] for key in keys if len(results[key]) == len(cells[key])}
+            rows += ["", targets(regime, complete, peers, checkpoints)]
         shares = [r["demo_share"] for r in results.get((regime, "prioritized"), []) if "demo_share" in r]
         if shares:
             first, last = np.mean(shares, axis=0)
@@ -285,6 +290,46 @@ def main() -> None:
                         f"first tenth of the logged updates, {last:.2f} in the last quarter.\n")  # fmt: skip
         rows.append("")
     write_section("beyond-ddpgfd", "## Random targets: beyond DDPGfD\n\n" + "\n".join(rows))
+
+
+def paired_gain(a: list[dict[str, Any]], b: list[dict[str, Any]]) -> str:
+    """Held-out success of ``a`` minus ``b`` over the seeds both ran (seed order): mean [95% bootstrap CI]."""
+    n = min(len(a), len(b))
+    difference = np.array([x["held_out"] for x in a[:n]]) - np.array([y["held_out"] for y in b[:n]])
+    low, high = bootstrap_ci(difference, np.mean) if n > 1 else (difference[0], difference[0])
+    side = "above 0" if low > 0 else "below 0" if high < 0 else "includes 0"
+    return f"{np.mean(difference):+.3f} [{low:+.3f}, {high:+.3f}] ({side}, {n} paired seeds)"
+
+
+def targets(regime: str, complete: dict[str, list[dict[str, Any]]], peers: dict[str, list[dict[str, Any]]],
+            checkpoints: list[int]) -> str:  # fmt: skip
+    """The issue's targets for a regime, checked on its complete cells: the best method by held-out IQM."""
+    if not complete:
+        return "Targets: no complete cell yet."
+    best = max(complete, key=lambda method: float(iqm(np.array([r["held_out"] for r in complete[method]]))))
+    runs, name = complete[best], METHODS[best][0]
+    held = np.array([r["held_out"] for r in runs])
+    parts = [f"Best method here (held-out IQM, complete cells): **{name}**"]
+    if regime == "R2":
+        first = [next((c for c, v in zip(checkpoints, r["curve"], strict=True) if v >= 0.9), None) for r in runs]
+        stable = [min(r["curve"][checkpoints.index(f) :]) >= 0.9 for r, f in zip(runs, first, strict=True) if f is not None]
+        parts.append(f">= 0.99 held out on {int(np.sum(held >= 0.99))} of {len(runs)} seeds (target 9 of 10)")
+        parts.append(f"first >= 0.9 within 2000 steps on {sum(f is not None and f <= 2000 for f in first)} of {len(runs)}")
+        parts.append(f"never below 0.9 after first reaching it on {sum(stable)} of the {len(stable)} seeds that reach it")
+    elif regime == "R3":
+        parts.append(f">= 0.9 held out on {int(np.sum(held >= 0.9))} of {len(runs)} seeds (target 9 of 10)")
+    if best != "ddpgfd" and "ddpgfd" in complete:
+        parts.append(f"gain over DDPGfD {paired_gain(runs, complete['ddpgfd'])}")
+    elif best == "ddpgfd":
+        parts.append("gain over DDPGfD: none, DDPGfD is the best")
+    else:
+        parts.append("DDPGfD's cell not complete")
+    if peers:
+        peer = max(peers, key=lambda label: float(iqm(np.array([r["held_out"] for r in peers[label]]))))
+        parts.append(f"over d3rlpy's best here ({peer.removeprefix('d3rlpy ')}) {paired_gain(runs, peers[peer])}")
+    else:
+        parts.append("d3rlpy's cells not complete")
+    return "Targets: " + "; ".join(parts) + "."
 
 
 def all_cells(root: Path, n_timesteps: int, save_freq: int, n_seeds: int, ten_seeds: list[str]) -> Cells:

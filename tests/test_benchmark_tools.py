@@ -266,6 +266,33 @@ def test_beyond_ddpgfd_table_has_every_cell_and_ten_seeds_where_asked(tmp_path: 
     assert cell_row("DDPGfD", results, [100, 200, 300], 3).split(" | ")[1] == "3"
 
 
+def test_beyond_ddpgfd_targets_pick_the_best_cell_and_pair_the_seeds() -> None:
+    from beyond_ddpgfd import paired_gain, targets
+
+    checkpoints = [1000, 2000, 3000]
+
+    def runs(held_out: list[float], curve: list[float]) -> list[dict]:
+        return [{"held_out": value, "curve": curve} for value in held_out]
+
+    complete = {
+        "ddpgfd": runs([0.90, 0.92, 0.94], [0.5, 0.9, 0.95]),
+        "residual": runs([0.99, 0.995, 1.0], [0.95, 0.85, 0.99]),
+    }
+    peers = {"d3rlpy IQL": runs([0.7, 0.8, 0.9], [0.0] * 3), "d3rlpy TD3+BC": runs([0.1] * 3, [0.0] * 3)}
+    line = targets("R2", complete, peers, checkpoints)
+    assert "**residual on the cloned base**" in line and ">= 0.99 held out on 3 of 3 seeds" in line
+    assert "first >= 0.9 within 2000 steps on 3 of 3" in line
+    assert "never below 0.9 after first reaching it on 0 of the 3 seeds that reach it" in line
+    assert "gain over DDPGfD +0.075 [" in line and "(above 0, 3 paired seeds)" in line
+    assert "over d3rlpy's best here (IQL) +0.195" in line
+    assert ">= 0.9 held out on 3 of 3" in targets("R3", complete, {}, checkpoints)
+    assert "d3rlpy's cells not complete" in targets("R1", complete, {}, checkpoints)
+    assert "DDPGfD's cell not complete" in targets("R1", {"residual": complete["residual"]}, peers, checkpoints)
+    assert "gain over DDPGfD: none, DDPGfD is the best" in targets("R1", {"ddpgfd": complete["ddpgfd"]}, peers, checkpoints)
+    # paired over the seeds both have, in seed order; an interval across 0 says so
+    assert paired_gain(runs([0.5, 0.9], []), runs([0.6, 0.8, 0.0], [])).endswith("(includes 0, 2 paired seeds)")
+
+
 def test_fetch_push_ablations_change_only_what_they_name(tmp_path: Path) -> None:
     import yaml
     from fetch_learning import ablation, settings_of
