@@ -12,8 +12,11 @@ A specification is one of
   one rl_zoo3 recorded beside the file (``<run>/<env>/args.yml``), else the one whose package
   defines the saved policy class (``sb3_contrib.tqc.policies`` -> TQC; any algorithm rl_zoo3
   knows, so TQC and CrossQ files work), else an error asks for the prefix. A
-  ``vecnormalize.pkl`` rl_zoo3 saved beside it is loaded with ``VecNormalize.load`` and applied
-  to the observations first;
+  ``vecnormalize.pkl`` saved beside it is loaded with ``VecNormalize.load`` and applied to the
+  observations first: in the file's folder, in the folder named after the file (rl_zoo3's
+  ``<run>/<env>.zip`` and ``<run>/<env>/``), or in the folder named after the env's id (where
+  ``rl_zoo3.train -i`` looks, so a run's checkpoints and ``best_model.zip``, and
+  ``sb3-demos bc``'s output, find theirs);
 * any object that already has ``predict`` (returned unchanged).
 """
 
@@ -86,7 +89,10 @@ class ModelExpert:
             raise FileNotFoundError(f"no saved model at {path}")
         model = cls.algorithm_class(path, algo).load(path, device=device)
         vec_normalize = None
-        for candidate in (path.parent / "vecnormalize.pkl", path.with_suffix("") / "vecnormalize.pkl"):
+        candidates = [path.parent / "vecnormalize.pkl", path.with_suffix("") / "vecnormalize.pkl"]
+        if env is not None and env.spec is not None:  # rl_zoo3's `-i` place: a run's checkpoints, `sb3-demos bc`'s output
+            candidates.append(path.parent / env.spec.id.split(":")[-1] / "vecnormalize.pkl")
+        for candidate in candidates:
             if candidate.is_file():
                 if env is None:
                     raise ValueError(f"{candidate} holds the model's observation statistics: pass `env` to load them")

@@ -254,3 +254,10 @@ def test_model_experts_of_any_rl_zoo3_algorithm(tmp_path: Path) -> None:
     assert ModelExpert.algorithm_class(run / "ReacherPenaltySparse-v0.zip").__name__ == "DDPG"
     with pytest.raises(ValueError, match="pass `env` to load them"):
         ModelExpert.load(run / "ReacherPenaltySparse-v0.zip")
+    # a checkpoint or best_model.zip of that run, or `sb3-demos bc`'s output: the stats in <folder>/<env id>/
+    td3.save(run / "best_model.zip")
+    loaded = load_expert(str(run / "best_model.zip"), env)
+    assert isinstance(loaded, ModelExpert) and loaded.vec_normalize is not None
+    np.testing.assert_array_equal(loaded.predict(obs)[0], td3.predict(normalized, deterministic=True)[0])
+    other = gym.make("ReacherPenaltyRandomSparse-v0")  # another env id: no stats of its own there
+    assert ModelExpert.load(run / "best_model.zip", other).vec_normalize is None
