@@ -87,7 +87,10 @@ class ModelExpert:
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"no saved model at {path}")
-        model = cls.algorithm_class(path, algo).load(path, device=device)
+        # only the policy acts: an off-policy model gets a one-transition plain buffer instead of
+        # the one it trained with (HER's needs an env, a demo buffer would load its demonstrations)
+        no_buffer: dict[str, Any] = {"replay_buffer_class": None, "replay_buffer_kwargs": {}, "buffer_size": 1}
+        model = cls.algorithm_class(path, algo).load(path, device=device, custom_objects=no_buffer)
         vec_normalize = None
         candidates = [path.parent / "vecnormalize.pkl", path.with_suffix("") / "vecnormalize.pkl"]
         if env is not None and env.spec is not None:  # rl_zoo3's `-i` place: a run's checkpoints, `sb3-demos bc`'s output

@@ -218,6 +218,33 @@ def test_cli_collect(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None
         cli_main(["collect", "--env", "ReacherPenaltySparse-v0", "--env-kwargs", "[1]", "--output", str(output)])
 
 
+def test_model_experts_load_without_the_buffer_they_trained_with(tmp_path: Path) -> None:
+    from stable_baselines3 import HerReplayBuffer
+
+    from sb3_demos.buffers import DemoReplayBuffer
+
+    # HER's buffer needs an env to load; the expert only acts, so it must not need one
+    goal_env = gym.make("ReacherPenaltyGoal-v0")
+    her = TD3("MultiInputPolicy", goal_env, replay_buffer_class=HerReplayBuffer, learning_starts=0, seed=0,
+              replay_buffer_kwargs={"n_sampled_goal": 2}, policy_kwargs={"net_arch": [16]})  # fmt: skip
+    her.save(tmp_path / "her.zip")
+    expert = load_expert(str(tmp_path / "her.zip"), goal_env)
+    obs, _ = goal_env.reset(seed=3)
+    np.testing.assert_array_equal(expert.predict(obs)[0], her.predict(obs, deterministic=True)[0])
+    # a demo buffer's demonstrations are gone: not loaded again for acting
+    env = gym.make("ReacherPenaltySparse-v0")
+    demos = collect_demos("ReacherPenaltySparse-v0", "ik", n_episodes=2, seed=0, progress_bar=False, verbose=0)
+    demos.save(tmp_path / "d.npz")
+    model = TD3("MlpPolicy", env, replay_buffer_class=DemoReplayBuffer, seed=0,
+                replay_buffer_kwargs={"demos": str(tmp_path / "d.npz")}, policy_kwargs={"net_arch": [16]})  # fmt: skip
+    model.save(tmp_path / "demo.zip")
+    (tmp_path / "d.npz").unlink()
+    obs, _ = env.reset(seed=3)
+    loaded = load_expert(str(tmp_path / "demo.zip"), env)
+    assert isinstance(loaded, ModelExpert) and loaded.model.replay_buffer.buffer_size == 1  # type: ignore[union-attr]
+    np.testing.assert_array_equal(loaded.predict(obs)[0], model.predict(obs, deterministic=True)[0])
+
+
 def test_model_experts_of_any_rl_zoo3_algorithm(tmp_path: Path) -> None:
     from sb3_contrib import TQC
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
