@@ -12,6 +12,9 @@ FetchPush-v4 also runs two ablations of its demo entry, generated from it under
 ``results/fetch_learning/yaml``: 100 demonstrations instead of 500 (the entry's earlier setting),
 and 100 demonstrations with BC initialisation of the actor, 1000 steps of critic pre-heating and
 the actor's learning rate warmed up over 2000 steps (``learning_starts`` 0, as pre-heating needs).
+And the two best methods of "Random targets: beyond DDPGfD" against the demo entry: DDPGfD (the
+entry without its BC term) and the residual on a cloned base (``residual_settings``; the base is
+``sb3-demos bc``'s clone from the entry's 500 demonstrations, made once under ``models/``).
 """
 
 from __future__ import annotations
@@ -36,13 +39,22 @@ ABLATIONS = {
     "FetchPush-v4": {
         "TD3 + HER + 100 demos + Q-filtered BC": "demos100",
         "TD3 + HER + 100 demos + BC init + pre-heating + Q-filtered BC": "bcinit_preheat",
+        "TD3 + HER + demos, no BC term (DDPGfD)": "ddpgfd",
+        "residual TD3 on a base cloned from the 500 demos (no HER)": "residual_bc",
     }
 }
+BASE = "models/bc_td3_FetchPush-v4.zip"  # the residual's base, relative to the runs' working directory
+RESIDUAL_SCALE = 0.5
 
 
 def ablation(name: str, env_id: str) -> dict[str, Any]:
     """The settings of one ablation of ``td3_her_demos.yml``'s entry for ``env_id`` (see the module docstring)."""
+    if name == "residual_bc":
+        return residual_settings(env_id)
     settings = shipped_settings("td3_her_demos.yml", env_id)
+    if name == "ddpgfd":
+        settings["callback"] = ["sb3_demos.callbacks.DemoBufferCallback"]
+        return settings
     demos = {**settings["replay_buffer_kwargs"]["demos"], **DEMOS_100}
     settings["replay_buffer_kwargs"]["demos"] = demos
     q_filtered = {"sb3_demos.bc.BCRegularizerCallback": {"demos": demos, "alpha": 2.5, "q_filter": True}}
@@ -57,6 +69,44 @@ def ablation(name: str, env_id: str) -> dict[str, Any]:
             {"sb3_demos.learning_rates.ActorLearningRateCallback": actor_lr},
         ]
     return copy.deepcopy(settings)
+
+
+def residual_settings(env_id: str) -> dict[str, Any]:
+    """Residual TD3 on :data:`BASE` with ``td3_her.yml``'s TD3 settings, without HER.
+
+    HER would relabel the goal the base acted on, so a stored residual would no longer be
+    relative to the base's action (``ResidualActionWrapper``'s docstring). The agent's
+    exploration noise is the vanilla entry's 0.1 in env action units (0.1 / scale in residual
+    units), pre-heating 1000 steps at twice that noise (``learning_starts`` 0, as pre-heating
+    needs): untuned choices, the Reacher residual entry's recipe carried over.
+    """
+    settings = shipped_settings("td3_her.yml", env_id)
+    del settings["replay_buffer_class"], settings["replay_buffer_kwargs"]
+    settings["policy"] = "sb3_demos.policies.ResidualMultiInputTD3Policy"
+    settings["noise_std"] = round(settings["noise_std"] / RESIDUAL_SCALE, 6)
+    settings["learning_starts"] = 0
+    settings["env_wrapper"] = [{"sb3_demos.wrappers.ResidualActionWrapper": {"base": BASE, "residual_scale": RESIDUAL_SCALE}}]
+    settings["callback"] = [{"sb3_demos.preheat.PreheatCallback": {"n_steps": 1000, "noise_scale": 2.0}}]
+    return settings
+
+
+def prepare_base(root: Path, env_id: str) -> None:
+    """Clone the residual's base once with ``sb3-demos bc`` from the demo entry's 500 demonstrations."""
+    import subprocess
+    import sys
+
+    from sb3_demos.recipes import DemoRecipe
+    from zoo_runs import worker_env
+
+    if (root / BASE).exists():
+        return
+    demos = shipped_settings("td3_her_demos.yml", env_id)["replay_buffer_kwargs"]["demos"]
+    DemoRecipe.from_spec({**demos, "path": str(root / demos["path"])}).load_or_collect(progress_bar=False)
+    conf = str(Path(__file__).resolve().parents[1] / "hyperparams" / "td3_her.yml")
+    command = [sys.executable, "-m", "sb3_demos.cli", "bc", "--algo", "td3", "--env", env_id, "--conf-file", conf,
+               "--demos", demos["path"], "--output", BASE, "--gym-packages", "gymnasium_robotics",
+               "--no-progress-bar"]  # fmt: skip
+    subprocess.run(command, cwd=root, env=worker_env(), check=True)
 
 
 def settings_of(env_id: str, root: Path) -> dict[str, str]:
@@ -94,6 +144,8 @@ def main() -> None:
         for seed in range(1, args.seeds + 1)
     ]  # fmt: skip
     chosen = [run for run in runs if args.settings is None or run.label in args.settings]
+    if any(run.label == "residual_bc" and not run.finished(root) for run in chosen):
+        prepare_base(root, env_id)
     note = run_all(chosen, root, args.eval_freq, n_jobs=args.n_jobs)
     if not all(run.finished(root) for run in runs):
         print("not every setting has its runs yet: no report written")
@@ -133,7 +185,7 @@ def save_figure(runs: list[Run], settings: dict[str, str], root: Path, path: Pat
     import numpy as np
 
     fig, ax = plt.subplots(figsize=(6, 3.5))
-    colors = ("tab:gray", "tab:blue", "tab:orange", "tab:green")
+    colors = ("tab:gray", "tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")
     for (label, conf), color in zip(settings.items(), colors[: len(settings)], strict=True):
         curves = [evaluations(run, root) for run in runs if run.conf == conf]
         for curve in curves:

@@ -318,9 +318,23 @@ def test_fetch_push_ablations_change_only_what_they_name(tmp_path: Path) -> None
     assert names == ["sb3_demos.callbacks.DemoBufferCallback", "sb3_demos.bc.BCCallback", "sb3_demos.preheat.PreheatCallback",
                      "sb3_demos.learning_rates.ActorLearningRateCallback", "sb3_demos.bc.BCRegularizerCallback"]  # fmt: skip
     assert warm["callback"][1]["sb3_demos.bc.BCCallback"]["demos"] == demos
+    ddpgfd = ablation("ddpgfd", env_id)
+    assert ddpgfd["callback"] == ["sb3_demos.callbacks.DemoBufferCallback"]
+    assert {k: v for k, v in ddpgfd.items() if k != "callback"} == {k: v for k, v in shipped.items() if k != "callback"}
+    vanilla, residual = shipped_settings("td3_her.yml", env_id), ablation("residual_bc", env_id)
+    assert "replay_buffer_class" in vanilla and "replay_buffer_class" not in residual  # no HER under a residual
+    wrapper = residual["env_wrapper"][0]["sb3_demos.wrappers.ResidualActionWrapper"]
+    assert wrapper == {"base": "models/bc_td3_FetchPush-v4.zip", "residual_scale": 0.5}
+    assert residual["noise_std"] == vanilla["noise_std"] / 0.5 and residual["learning_starts"] == 0
+    assert residual["policy"] == "sb3_demos.policies.ResidualMultiInputTD3Policy"
+    changed = {"replay_buffer_class", "replay_buffer_kwargs", "policy", "noise_std", "learning_starts", "env_wrapper"}
+    changed.add("callback")
+    assert {k: v for k, v in residual.items() if k not in changed} == {k: v for k, v in vanilla.items() if k not in changed}
     confs = settings_of(env_id, tmp_path)
     assert list(confs.values())[:2] == ["td3_her.yml", "td3_her_demos.yml"]
-    assert list(confs.values())[2:] == [str(tmp_path / "yaml" / "demos100.yml"), str(tmp_path / "yaml" / "bcinit_preheat.yml")]
+    assert list(confs.values())[2:] == [
+        str(tmp_path / "yaml" / f"{name}.yml") for name in ("demos100", "bcinit_preheat", "ddpgfd", "residual_bc")
+    ]
     assert yaml.safe_load(Path(confs["TD3 + HER + 100 demos + Q-filtered BC"]).read_text()) == {env_id: fewer}
     assert set(settings_of("FetchPickAndPlace-v4", tmp_path).values()) == {"td3_her.yml", "td3_her_demos.yml"}
 
