@@ -24,8 +24,8 @@ checkpoint after it. Resumable: finished runs and their evaluations are kept und
 ``benchmarks/results/beyond_ddpgfd``. ``--regimes`` / ``--methods`` choose what runs now; the
 report always has every cell, from the runs kept (a cell with none says it has not run yet;
 a run whose YAML changed since does not count). ``--ten-seeds`` gives the named methods 10
-seeds in R2 and R3 (the issue's best two and DDPGfD). ``--smoke`` runs a tiny budget into a scratch folder (to
-check the pipeline), without writing the report.
+seeds in R2 and R3 (the issue's best two and DDPGfD). ``--smoke`` runs a tiny budget into a
+scratch folder (to check the pipeline), without writing the report.
 """
 
 from __future__ import annotations
@@ -220,13 +220,13 @@ def main() -> None:
     root = Path("/tmp/beyond_ddpgfd_smoke") if args.smoke else ROOT
     checkpoints = list(range(save_freq, n_timesteps + 1, save_freq))
     cells = all_cells(root, n_timesteps, save_freq, 1 if args.smoke else args.seeds, args.ten_seeds)
+    if args.smoke:
+        cells = {key: runs[:1] for key, runs in cells.items()}
     selected = [] if args.report_only else [
         run for (regime, method), runs in cells.items()
         if method in args.methods and (regime in args.regimes or method == "vanilla")
-        for run in (runs[:1] if args.smoke else runs)
+        for run in runs
     ]  # fmt: skip
-    if args.smoke:
-        cells = {key: runs[:1] for key, runs in cells.items()}
     prepare_bases(root, sorted({run.label.split("-")[0] for run in selected if run.label.endswith("-residual")}))
     start = time.perf_counter()
     import torch as th
