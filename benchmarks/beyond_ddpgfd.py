@@ -301,12 +301,17 @@ def paired_gain(a: list[dict[str, Any]], b: list[dict[str, Any]]) -> str:
     return f"{np.mean(difference):+.3f} [{low:+.3f}, {high:+.3f}] ({side}, {n} paired seeds)"
 
 
+def held_out_iqm(results: list[dict[str, Any]]) -> float:
+    """IQM over seeds of the final models' held-out success."""
+    return float(iqm(np.array([r["held_out"] for r in results])))
+
+
 def targets(regime: str, complete: dict[str, list[dict[str, Any]]], peers: dict[str, list[dict[str, Any]]],
             checkpoints: list[int]) -> str:  # fmt: skip
     """The issue's targets for a regime, checked on its complete cells: the best method by held-out IQM."""
     if not complete:
         return "Targets: no complete cell yet."
-    best = max(complete, key=lambda method: float(iqm(np.array([r["held_out"] for r in complete[method]]))))
+    best = max(complete, key=lambda method: held_out_iqm(complete[method]))
     runs, name = complete[best], METHODS[best][0]
     held = np.array([r["held_out"] for r in runs])
     parts = [f"Best method here (held-out IQM, complete cells): **{name}**"]
@@ -325,7 +330,7 @@ def targets(regime: str, complete: dict[str, list[dict[str, Any]]], peers: dict[
     else:
         parts.append("DDPGfD's cell not complete")
     if peers:
-        peer = max(peers, key=lambda label: float(iqm(np.array([r["held_out"] for r in peers[label]]))))
+        peer = max(peers, key=lambda label: held_out_iqm(peers[label]))
         parts.append(f"over d3rlpy's best here ({peer.removeprefix('d3rlpy ')}) {paired_gain(runs, peers[peer])}")
     else:
         parts.append("d3rlpy's cells not complete")

@@ -94,7 +94,7 @@ class ModelExpert:
         vec_normalize = None
         candidates = [path.parent / "vecnormalize.pkl", path.with_suffix("") / "vecnormalize.pkl"]
         if env is not None and env.spec is not None:  # rl_zoo3's `-i` place: a run's checkpoints, `sb3-demos bc`'s output
-            candidates.append(path.parent / env.spec.id.split(":")[-1] / "vecnormalize.pkl")
+            candidates.append(path.parent / env.spec.id / "vecnormalize.pkl")
         for candidate in candidates:
             if candidate.is_file():
                 if env is None:
