@@ -189,7 +189,7 @@ def main() -> None:
     parser.add_argument("--regimes", nargs="+", choices=["R1", "R2", "R3"], default=["R1", "R2", "R3"])
     parser.add_argument("--algos", nargs="+", choices=sorted(ALGOS), default=sorted(ALGOS))
     parser.add_argument("--n-jobs", type=int, default=2)
-    parser.add_argument("--smoke", action="store_true", help="1% of the budget, seed 1, 5 evaluation episodes, /tmp")
+    parser.add_argument("--smoke", action="store_true", help="1%% of the budget, seed 1, 5 evaluation episodes, /tmp")
     args = parser.parse_args()
     python = venv_python()
     prepare_demos(args.regimes)

@@ -412,3 +412,22 @@ def test_a_trial_is_written_into_the_entry_as_it_trained() -> None:
     mean, low, high, wins = verdict(np.array([0.8, 0.9, 0.85]), np.array([0.9, 0.95, 0.9]))
     assert mean == pytest.approx(1 / 15) and 0 < low <= mean <= high and wins
     assert not verdict(np.array([0.8, 0.9, 0.85]), np.array([0.9, 0.85, 0.85]))[3]
+
+
+SCRIPTS = sorted(
+    path.stem
+    for path in (Path(__file__).resolve().parents[1] / "benchmarks").glob("*.py")
+    if "def main" in path.read_text() and "argparse" in path.read_text()
+)
+
+
+@pytest.mark.parametrize("script", SCRIPTS)
+def test_every_benchmark_script_prints_its_help(script: str, monkeypatch: pytest.MonkeyPatch, capsys) -> None:
+    """``--help`` formats every option's help (a bare ``%`` in one made argparse raise ``TypeError``)."""
+    import importlib
+
+    monkeypatch.setattr(sys, "argv", [f"{script}.py", "--help"])
+    with pytest.raises(SystemExit) as exit_info:
+        importlib.import_module(script).main()
+    assert exit_info.value.code == 0
+    assert "usage:" in capsys.readouterr().out
