@@ -16,12 +16,15 @@ batch), then ``fit_online`` for 10 000 env steps, one update per step, with the 
 kept in its replay buffer; d3rlpy's defaults otherwise (TD3+BC explores with ``NormalNoise``
 std 0.1, IQL samples its Gaussian policy). Wall seconds count training only (offline steps
 included), not the evaluations. Results are cached per run under ``benchmarks/results/d3rlpy``
-(resumable) and read by ``beyond_ddpgfd.py``, which puts them in its table.
+(resumable) and read by ``beyond_ddpgfd.py``, which puts them in its table. Two invocations can
+share the work: a run is locked while it runs (``run.lock`` beside its result), and the other
+invocation skips it.
 """
 
 from __future__ import annotations
 
 import argparse
+import fcntl
 import json
 import os
 import subprocess
@@ -153,12 +156,24 @@ def worker(demo_file: str, algo_name: str, seed: int, output: str, n_fixed: int,
 # the orchestrator: runs in the project's environment
 
 
-def run_one(python: Path, regime: str, algo: str, seed: int, smoke: bool) -> tuple[str, int, float]:
+def run_one(python: Path, regime: str, algo: str, seed: int, smoke: bool) -> tuple[str, int | None, float]:
+    """One worker run; ``None`` as its code when another invocation has it (running or done)."""
+    output = result_path(regime, algo, seed) if not smoke else Path(f"/tmp/d3rlpy_smoke/{regime}-{algo}-{seed}.json")
+    output.parent.mkdir(parents=True, exist_ok=True)
+    with open(output.parent / "run.lock", "w") as lock:
+        try:  # held until the run ends, released by the OS if this process dies
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return f"{regime} {algo} seed {seed}", None, 0.0
+        if output.exists() and not smoke:
+            return f"{regime} {algo} seed {seed}", None, 0.0
+        return _run_locked(python, regime, algo, seed, smoke, output)
+
+
+def _run_locked(python: Path, regime: str, algo: str, seed: int, smoke: bool, output: Path) -> tuple[str, int, float]:
     from beyond_ddpgfd import ROOT as SB3_ROOT
     from beyond_ddpgfd import regime_recipe
 
-    output = result_path(regime, algo, seed) if not smoke else Path(f"/tmp/d3rlpy_smoke/{regime}-{algo}-{seed}.json")
-    output.parent.mkdir(parents=True, exist_ok=True)
     demo_file = SB3_ROOT / regime_recipe(regime)["path"]
     sizes = ("5", "5", "0.01") if smoke else (str(N_FIXED), str(N_HELD_OUT), "1")
     env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
@@ -206,7 +221,7 @@ def main() -> None:
     with ThreadPoolExecutor(args.n_jobs) as pool:
         jobs = pool.map(lambda job: run_one(python, job[0], job[1], job[2], args.smoke), todo)
         for done, (name, code, seconds) in enumerate(jobs, 1):
-            status = "ok" if code == 0 else f"FAILED ({code})"
+            status = "ok" if code == 0 else "run by another invocation" if code is None else f"FAILED ({code})"
             print(f"[{done}/{len(todo)}] {name}: {status} in {seconds:.0f} s (elapsed {time.perf_counter() - start:.0f} s)")
 
 

@@ -431,3 +431,21 @@ def test_every_benchmark_script_prints_its_help(script: str, monkeypatch: pytest
         importlib.import_module(script).main()
     assert exit_info.value.code == 0
     assert "usage:" in capsys.readouterr().out
+
+
+def test_d3rlpy_runs_are_skipped_while_another_invocation_has_them(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import fcntl
+
+    import d3rlpy_peer
+
+    monkeypatch.setattr(d3rlpy_peer, "ROOT", tmp_path)
+    output = d3rlpy_peer.result_path("R1", "iql", 1)
+    output.parent.mkdir(parents=True)
+    with open(output.parent / "run.lock", "w") as held:
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)  # the other invocation, running it
+        assert d3rlpy_peer.run_one(Path("/nonexistent/python"), "R1", "iql", 1, smoke=False)[1] is None
+    output.write_text("{}")  # the other invocation finished it
+    assert d3rlpy_peer.run_one(Path("/nonexistent/python"), "R1", "iql", 1, smoke=False)[1] is None
+    output.unlink()  # free and not done: it runs (and fails here, on the missing interpreter)
+    with pytest.raises(FileNotFoundError):
+        d3rlpy_peer.run_one(Path("/nonexistent/python"), "R1", "iql", 1, smoke=False)
