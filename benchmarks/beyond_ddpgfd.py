@@ -41,7 +41,7 @@ import numpy as np
 from bc_quality import batched_success, success
 from report import machine, write_section
 from stats import bootstrap_ci, iqm
-from zoo_runs import Run, logged_values, run_all, shipped_settings, write_variant
+from zoo_runs import Run, logged_values, run_all, shipped_settings, wall_seconds, write_variant
 
 ENV_ID = "ReacherPenaltyRandomSparse-v0"
 ROOT = Path(__file__).resolve().parent / "results" / "beyond_ddpgfd"
@@ -135,12 +135,11 @@ def evaluate(run: Run, root: Path, checkpoints: list[int], n_fixed: int, n_held_
         for step in checkpoints
     ]
     final = TD3.load(run.run_dir(root) / f"{ENV_ID}.zip")
-    wall = run.log_folder(root) / "wall_seconds.txt"
     result = {
         "curve": curve,
         "final_fixed": batched_success(final, envs, n_fixed, FIXED_SEED),
         "held_out": batched_success(final, envs, n_held_out, HELD_OUT_SEED),
-        "wall_seconds": float(wall.read_text()) if wall.exists() else float("nan"),
+        "wall_seconds": wall_seconds(run, root),
     }
     if run.label.endswith("-prioritized"):  # the demo share of its batches, logged with --verbose 1
         shares = logged_values(run, root, "train/demo_ratio")

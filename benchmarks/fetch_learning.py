@@ -21,13 +21,14 @@ from __future__ import annotations
 
 import argparse
 import copy
+import math
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import gymnasium_robotics
 from report import machine, write_section
-from zoo_runs import Run, evaluations, run_all, shipped_settings, write_variant
+from zoo_runs import Run, evaluations, run_all, shipped_settings, wall_seconds, write_variant
 
 gym.register_envs(gymnasium_robotics)  # this process collects the demo recipe before the runs start
 SETTINGS = {"TD3 + HER (vanilla)": "td3_her.yml", "TD3 + HER + demos + Q-filtered BC": "td3_her_demos.yml"}
@@ -152,8 +153,8 @@ def main() -> None:
         return
     checkpoints = list(range(args.eval_freq, n_timesteps + 1, args.eval_freq))
     rows = [
-        "| setting | seed | " + " | ".join(f"{step // 1000}k" for step in checkpoints) + f" | first >= {target} |",
-        "|---|---|" + "---|" * len(checkpoints) + "---|",
+        "| setting | seed | " + " | ".join(f"{step // 1000}k" for step in checkpoints) + f" | first >= {target} | wall s |",
+        "|---|---|" + "---|" * len(checkpoints) + "---|---|",
     ]
     for label, conf in settings.items():
         for run in (r for r in runs if r.conf == conf):
@@ -161,12 +162,15 @@ def main() -> None:
             success = dict(zip(curve["timesteps"].tolist(), curve["success"].tolist(), strict=True))
             reached = [step for step in checkpoints if success.get(step, 0.0) >= target]
             cells = " | ".join(f"{success[step]:.2f}" if step in success else "-" for step in checkpoints)
-            rows.append(f"| {label} | {run.seed} | {cells} | {reached[0] if reached else 'not reached'} |")
+            wall = wall_seconds(run, root)
+            wall_cell = "-" if math.isnan(wall) else f"{wall:.0f}"
+            rows.append(f"| {label} | {run.seed} | {cells} | {reached[0] if reached else 'not reached'} | {wall_cell} |")
     header = (
         f"Command: `python benchmarks/fetch_learning.py --env {env_id} --seeds {args.seeds}` ({machine()}; {note}). "
         f"`{env_id}`, TD3 from the shipped YAMLs, eval success over 20 deterministic episodes every "
         f"{args.eval_freq} env steps (seeds 1-{args.seeds}); rl_zoo3's own budget for this task is 1e6 steps "
-        f"(TQC), {1e6 / n_timesteps:.0f}x this one."
+        f"(TQC), {1e6 / n_timesteps:.0f}x this one. Wall seconds: a run's training process, evaluations "
+        "included, with another run beside it on the two cores."
     )
     name = "fetch_push.png" if env_id == "FetchPush-v4" else f"{env_id.split('-')[0].lower()}.png"
     figure = save_figure(runs, settings, root, Path(__file__).resolve().parents[1] / "docs" / "figures" / name, env_id)
@@ -184,7 +188,7 @@ def save_figure(runs: list[Run], settings: dict[str, str], root: Path, path: Pat
     import matplotlib.pyplot as plt
     import numpy as np
 
-    fig, ax = plt.subplots(figsize=(6, 3.5))
+    fig, ax = plt.subplots(figsize=(6.5, 5))
     colors = ("tab:gray", "tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")
     for (label, conf), color in zip(settings.items(), colors[: len(settings)], strict=True):
         curves = [evaluations(run, root) for run in runs if run.conf == conf]
@@ -195,7 +199,7 @@ def save_figure(runs: list[Run], settings: dict[str, str], root: Path, path: Pat
         ax.plot(curves[0]["timesteps"][:length], mean, color=color, linewidth=2.5, label=f"{label} (mean of {len(curves)})")
     ax.axhline(TARGETS[env_id], color="black", linestyle=":", linewidth=1)
     ax.set(xlabel="env steps", ylabel="eval success (20 episodes)", ylim=(-0.03, 1.03), title=env_id)
-    ax.legend(loc="center right", fontsize=8)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize=8)  # below: the curves fill the axes
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=90)

@@ -163,6 +163,12 @@ def run_all(runs: list[Run], root: Path, eval_freq: int, n_jobs: int = 2, after:
     )
 
 
+def wall_seconds(run: Run, root: Path) -> float:
+    """A finished run's wall seconds as ``run_all`` measured them (NaN for runs finished before it kept them)."""
+    path = run.log_folder(root) / "wall_seconds.txt"
+    return float(path.read_text()) if path.exists() else float("nan")
+
+
 def logged_values(run: Run, root: Path, key: str) -> list[float]:
     """Every value of ``key`` (e.g. ``train/demo_ratio``) in the SB3 log tables a run printed (``--verbose 1``)."""
     group, name = key.split("/")

@@ -62,15 +62,16 @@ def test_training_episodes_read_a_real_monitor_file(tmp_path: Path) -> None:
 
 
 def test_resume_reruns_a_run_killed_after_its_first_evaluation(tmp_path: Path) -> None:
-    from zoo_runs import run_all
+    from zoo_runs import run_all, wall_seconds
 
     run = Run("td3", "ReacherPenaltySparse-v0", "td3.yml", 0, 60, "resume")
     partial = run.run_dir(tmp_path)
     partial.mkdir(parents=True)
     np.savez(partial / "evaluations.npz", timesteps=np.array([30]), results=np.zeros((1, 1)))  # killed after one eval
-    assert not run.finished(tmp_path)
+    assert not run.finished(tmp_path) and np.isnan(wall_seconds(run, tmp_path))
     note = run_all([run], tmp_path, eval_freq=30, n_jobs=1)
     assert note.startswith("1 runs in") and run.finished(tmp_path)
+    assert 0 < wall_seconds(run, tmp_path) < 600  # kept beside the run
     assert np.load(partial / "evaluations.npz")["timesteps"].tolist() == [30, 60]  # the rerun, in the same folder
     assert not (partial.parent / "ReacherPenaltySparse-v0_2").exists()
     assert run_all([run], tmp_path, eval_freq=30, n_jobs=1).startswith("0 runs in")  # finished: skipped
