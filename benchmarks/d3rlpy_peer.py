@@ -158,19 +158,21 @@ def worker(demo_file: str, algo_name: str, seed: int, output: str, n_fixed: int,
 
 def run_one(python: Path, regime: str, algo: str, seed: int, smoke: bool) -> tuple[str, int | None, float]:
     """One worker run; ``None`` as its code when another invocation has it (running or done)."""
+    name = f"{regime} {algo} seed {seed}"
     output = result_path(regime, algo, seed) if not smoke else Path(f"/tmp/d3rlpy_smoke/{regime}-{algo}-{seed}.json")
     output.parent.mkdir(parents=True, exist_ok=True)
     with open(output.parent / "run.lock", "w") as lock:
         try:  # held until the run ends, released by the OS if this process dies
             fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            return f"{regime} {algo} seed {seed}", None, 0.0
+            return name, None, 0.0
         if output.exists() and not smoke:
-            return f"{regime} {algo} seed {seed}", None, 0.0
-        return _run_locked(python, regime, algo, seed, smoke, output)
+            return name, None, 0.0
+        return name, *_run_locked(python, regime, algo, seed, smoke, output)
 
 
-def _run_locked(python: Path, regime: str, algo: str, seed: int, smoke: bool, output: Path) -> tuple[str, int, float]:
+def _run_locked(python: Path, regime: str, algo: str, seed: int, smoke: bool, output: Path) -> tuple[int, float]:
+    """The worker process's exit code and wall seconds."""
     from beyond_ddpgfd import ROOT as SB3_ROOT
     from beyond_ddpgfd import regime_recipe
 
@@ -182,7 +184,7 @@ def _run_locked(python: Path, regime: str, algo: str, seed: int, smoke: bool, ou
     result = subprocess.run(command, env=env, capture_output=True, text=True, cwd=output.parent)
     if result.returncode != 0:
         print(result.stderr[-3000:], file=sys.stderr)
-    return f"{regime} {algo} seed {seed}", result.returncode, time.perf_counter() - t0
+    return result.returncode, time.perf_counter() - t0
 
 
 def prepare_demos(regimes: list[str]) -> None:

@@ -423,7 +423,9 @@ SCRIPTS = sorted(
 
 
 @pytest.mark.parametrize("script", SCRIPTS)
-def test_every_benchmark_script_prints_its_help(script: str, monkeypatch: pytest.MonkeyPatch, capsys) -> None:
+def test_every_benchmark_script_prints_its_help(
+    script: str, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
     """``--help`` formats every option's help (a bare ``%`` in one made argparse raise ``TypeError``)."""
     import importlib
 
