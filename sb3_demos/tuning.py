@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import copy
 import math
+import threading
 from dataclasses import dataclass
 from typing import Any
 
@@ -213,8 +214,39 @@ def _set_keyword(entries: list[Any], class_name: str, key: str, value: Any) -> N
     entries[index] = {name_in_yaml: {**kwargs, key: value}}
 
 
+class _TrialLocal:
+    """An attribute of :class:`DemoExperimentManager` whose value inside a trial belongs to that trial's thread.
+
+    Optuna runs ``objective`` in threads when ``n_jobs > 1``; rl_zoo3's objective reads the
+    hyperparameters, the callback list and the env wrapper from ``self``. Inside a trial (between
+    :meth:`DemoExperimentManager.objective`'s start and end) reads and writes go to the trial's own
+    copy; outside, to the manager's value.
+    """
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, manager: Any, owner: type | None = None) -> Any:
+        if manager is None:
+            return self
+        trial_values = getattr(manager._trial_state, "values", None)
+        if trial_values is not None and self.name in trial_values:
+            return trial_values[self.name]
+        return manager.__dict__[self.name]
+
+    def __set__(self, manager: Any, value: Any) -> None:
+        trial_values = getattr(manager.__dict__.get("_trial_state"), "values", None)
+        if trial_values is not None:
+            trial_values[self.name] = value
+        else:
+            manager.__dict__[self.name] = value
+
+
 class DemoExperimentManager(ExperimentManager):
     """rl_zoo3's ``ExperimentManager`` with the demonstration knobs added to every trial (see the module docstring).
+
+    Trials may run in parallel threads (``--n-jobs``): each trial reads its own copies of the
+    hyperparameters, callbacks and env wrapper (:class:`_TrialLocal`), never another trial's.
 
     :param args: as for ``ExperimentManager``
     :param knobs: ``--knob`` settings, knob name -> value, ``[low, high]`` or ``"off"``
@@ -224,9 +256,14 @@ class DemoExperimentManager(ExperimentManager):
     :param kwargs: ``ExperimentManager``'s keyword arguments
     """
 
+    _hyperparams = _TrialLocal()
+    specified_callbacks = _TrialLocal()
+    env_wrapper = _TrialLocal()
+
     def __init__(
         self, *args: Any, knobs: dict[str, Any] | None = None, fixed_params: dict[str, Any] | None = None, **kwargs: Any
     ) -> None:
+        self._trial_state = threading.local()
         super().__init__(*args, **kwargs)
         self.knob_overrides = dict(knobs or {})
         self.fixed_params = dict(fixed_params or {})
@@ -314,19 +351,23 @@ class DemoExperimentManager(ExperimentManager):
     def objective(self, trial: Any) -> float:
         from rl_zoo3.utils import get_wrapper_class
 
-        saved = self._hyperparams, self.specified_callbacks, self.env_wrapper
-        self._hyperparams = copy.deepcopy(saved[0])
-        self.specified_callbacks = copy.deepcopy(saved[1])
+        # this trial's copies, seen by this thread only (rl_zoo3's objective reads them from self)
+        own = {
+            "_hyperparams": copy.deepcopy(self._hyperparams),
+            "specified_callbacks": copy.deepcopy(self.specified_callbacks),
+            "env_wrapper": self.env_wrapper,
+        }
         wrappers = copy.deepcopy(self.wrapper_spec)
+        values = apply_knobs(trial, self.search_space, own["_hyperparams"], own["specified_callbacks"], wrappers)
+        if "residual_scale" in values:  # rl_zoo3 builds env_wrapper once: rebuild it for this trial
+            own["env_wrapper"] = get_wrapper_class({"env_wrapper": wrappers})
+        for name, value in values.items():
+            trial.set_user_attr(f"demo_knob_{name}", value)
+        self._trial_state.values = own
         try:
-            values = apply_knobs(trial, self.search_space, self._hyperparams, self.specified_callbacks, wrappers)
-            if "residual_scale" in values:  # rl_zoo3 builds env_wrapper once: rebuild it for this trial
-                self.env_wrapper = get_wrapper_class({"env_wrapper": wrappers})
-            for name, value in values.items():
-                trial.set_user_attr(f"demo_knob_{name}", value)
             return float(super().objective(trial))
         finally:
-            self._hyperparams, self.specified_callbacks, self.env_wrapper = saved
+            self._trial_state.values = None
 
 
 def _from_yaml(name: str, value: Any) -> Any:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import os
 import shutil
 import socket
@@ -269,3 +270,47 @@ def test_workers_starting_together_on_a_new_sqlite_file(tmp_path: Path) -> None:
         for worker in workers:
             worker.join(timeout=60)
         assert [results.get(timeout=5), results.get(timeout=5)] == ["ok", "ok"]
+
+
+def test_parallel_trials_each_see_their_own_settings(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Optuna's ``n_jobs=2`` runs two trials in threads at once: each trains with the knobs it records."""
+    import threading
+
+    from rl_zoo3.exp_manager import ExperimentManager
+
+    manager = DemoExperimentManager(
+        None, "td3", ENV_ID, str(tmp_path / "logs"), config=str(REPO / "hyperparams" / "td3_ddpgfd_qfilter.yml"),
+        optimize_hyperparameters=True,
+    )  # fmt: skip
+    hyperparams, _ = manager.read_hyperparameters()
+    shared_hyperparams = {"replay_buffer_kwargs": dict(hyperparams["replay_buffer_kwargs"])}
+    shared_callbacks = copy.deepcopy(hyperparams["callback"])
+    manager._hyperparams = shared_hyperparams
+    manager.specified_callbacks = shared_callbacks
+    both_started = threading.Barrier(2, timeout=30)
+    seen: dict[int, tuple[float, float, float, float]] = {}
+
+    def parent_objective(self: DemoExperimentManager, trial: optuna.Trial) -> float:
+        def read() -> tuple[float, float]:
+            bc_term = self.specified_callbacks[1]["sb3_demos.bc.BCRegularizerCallback"]
+            return self._hyperparams["replay_buffer_kwargs"]["demo_ratio"], bc_term["alpha"]
+
+        before = read()
+        both_started.wait()  # the other trial has installed its copies by now
+        seen[trial.number] = (*before, *read())
+        both_started.wait()
+        return 0.0
+
+    monkeypatch.setattr(ExperimentManager, "objective", parent_objective)
+    study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=0))
+    study.optimize(manager.objective, n_trials=2, n_jobs=2)
+    trials = study.get_trials(states=[optuna.trial.TrialState.COMPLETE])
+    assert len(trials) == 2 and trials[0].params["demo_ratio"] != trials[1].params["demo_ratio"]
+    for trial in trials:
+        own = (trial.params["demo_ratio"], trial.params["bc_alpha"])
+        assert seen[trial.number] == (*own, *own), (trial.number, seen)
+        assert trial.user_attrs["demo_knob_demo_ratio"] == own[0]
+    # the manager keeps its own settings, untouched by the trials
+    assert manager._hyperparams is shared_hyperparams and manager.specified_callbacks is shared_callbacks
+    assert shared_hyperparams["replay_buffer_kwargs"]["demo_ratio"] == 0.5
+    assert shared_callbacks == hyperparams["callback"]
