@@ -126,7 +126,7 @@ class DemoReplayBuffer(ReplayBuffer):
         self.priority_settings = (float(priority_alpha), float(priority_eps), float(priority_eps_demo))
         self.priorities: Priorities | None = None
         self._priority_model: BaseAlgorithm | None = None
-        self._last_batch: tuple[np.ndarray, np.ndarray, int, ReplayBufferSamples] | None = None
+        self._last_batch: tuple[np.ndarray, np.ndarray, int, ReplayBufferSamples, np.ndarray] | None = None
         self.demo_ratio_end = None if demo_ratio_end is None else float(demo_ratio_end)
         self.demo_ratio_decay_steps = demo_ratio_decay_steps
         self.n_steps = n_steps
@@ -262,8 +262,9 @@ class DemoReplayBuffer(ReplayBuffer):
                 "to the callbacks (or call buffer.set_priority_model(model))"
             )
         if self._last_batch is not None:
-            rows, cols, n_online, samples = self._last_batch
-            priorities.update(rows, cols, n_online, td_errors(self._priority_model, samples), self.buffer_size)
+            rows, cols, n_online, samples, writes = self._last_batch
+            errors = td_errors(self._priority_model, samples)
+            priorities.update(rows, cols, n_online, errors, self.buffer_size, writes)
         fixed = None
         if self.demo_ratio is not None:
             fixed = batch_size if online_size == 0 else round(self.current_demo_ratio() * batch_size)
@@ -275,7 +276,7 @@ class DemoReplayBuffer(ReplayBuffer):
             samples = self._gather(rows, cols, env)
         else:
             samples = self._get_n_step_samples(rows, n_online, env, cols=cols)
-        self._last_batch = (rows, cols, n_online, samples)
+        self._last_batch = (rows, cols, n_online, samples, priorities.writes[rows[:n_online]].copy())
         return samples
 
     def _gather(self, rows: np.ndarray, cols: np.ndarray, env: VecNormalize | None) -> ReplayBufferSamples:

@@ -1,12 +1,17 @@
 """Prioritised replay with a demonstration bonus (Vecerik et al., 2017, DDPGfD) for ``DemoReplayBuffer``.
 
 Every stored transition ``i`` has a priority ``p_i = |delta_i| + eps`` (``+ eps_demo`` for
-demonstrations) and is drawn with probability ``p_i ** alpha / sum_k p_k ** alpha``; new
-transitions enter at the largest priority seen so far, so each is replayed at least once soon.
-``delta_i`` is the TD error of the transition under the model's current networks, computed
-for the previous batch when the next one is drawn (one extra forward pass per gradient step,
-after that batch's update, where PER computes it during the update): SB3's ``train`` exposes no
-TD errors, and this keeps it unchanged.
+demonstrations) and is drawn with probability ``p_i ** alpha / sum_k p_k ** alpha``. A new
+online transition enters at the **maximum priority**: the largest ``|delta| + eps`` measured so
+far on any transition, online or demonstration, *without* the demonstration bonus (1 + eps
+before the first measurement), so it is replayed at least once soon and never ranks above the
+transitions it is measured against because of a bonus it does not have. The demonstrations start
+at 1 + eps + eps_demo. ``delta_i`` is the TD error of the transition under the model's current
+networks, computed for the previous batch when the next one is drawn (one extra forward pass per
+gradient step, after that batch's update, where PER computes it during the update): SB3's
+``train`` exposes no TD errors, and this keeps it unchanged. An online row that ``add()``
+overwrote after the batch was drawn (the ``train_freq`` new transitions once the FIFO is full)
+keeps its new maximum priority: the TD error measured was the replaced transition's.
 
 TD error: ``r + discount * (1 - done) * min_i Q'_i(s', pi'(s')) - Q_1(s, a)`` with the target
 actor (TD3/DDPG; SAC: its deterministic action, without the entropy term) and no target-policy
@@ -78,16 +83,30 @@ class Priorities:
         self.alpha, self.eps, self.eps_demo = float(alpha), float(eps), float(eps_demo)
         self.online = np.zeros((buffer_size, n_envs))
         self.demo = np.full(n_demos, 1.0 + eps + eps_demo)
-        self.max_priority = 1.0 + eps + eps_demo
+        self.max_priority = 1.0 + eps  # the largest |delta| + eps measured, without the demonstration bonus
+        self.writes = np.zeros(buffer_size, dtype=np.int64)  # how often each online row was written
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        state.setdefault("writes", np.zeros(len(state["online"]), dtype=np.int64))  # a buffer pickled by 0.1.0
+        self.__dict__.update(state)
 
     def added(self, row: int) -> None:
-        """A new online row (all its env columns) enters at the largest priority so far.
+        """A new online row (all its env columns) enters at :attr:`max_priority`.
 
         :param row: the row SB3 just wrote
         """
         self.online[row] = self.max_priority
+        self.writes[row] += 1
 
-    def update(self, rows: np.ndarray, cols: np.ndarray, n_online: int, errors: np.ndarray, buffer_size: int) -> None:
+    def update(
+        self,
+        rows: np.ndarray,
+        cols: np.ndarray,
+        n_online: int,
+        errors: np.ndarray,
+        buffer_size: int,
+        writes: np.ndarray | None = None,
+    ) -> None:
         """Set ``|delta| + eps`` (``+ eps_demo``) on the sampled transitions.
 
         :param rows: storage rows of the batch (demonstrations at ``buffer_size + j``)
@@ -95,11 +114,19 @@ class Priorities:
         :param n_online: how many of the batch's first rows are online
         :param errors: ``|delta|`` per transition
         :param buffer_size: rows of the online part
+        :param writes: :attr:`writes` of the online rows when the batch was drawn; a row written
+            since holds another transition and keeps its priority
         """
         priorities = errors + self.eps
-        self.online[rows[:n_online], cols[:n_online]] = priorities[:n_online]
+        online_rows, online_cols, online_priorities = rows[:n_online], cols[:n_online], priorities[:n_online]
+        if writes is not None:
+            unchanged = self.writes[online_rows] == writes
+            online_rows, online_cols = online_rows[unchanged], online_cols[unchanged]
+            online_priorities = online_priorities[unchanged]
+        self.online[online_rows, online_cols] = online_priorities
         self.demo[rows[n_online:] - buffer_size] = priorities[n_online:] + self.eps_demo
-        self.max_priority = max(self.max_priority, float(priorities.max(initial=0.0)) + self.eps_demo)
+        measured = max(float(online_priorities.max(initial=0.0)), float(priorities[n_online:].max(initial=0.0)))
+        self.max_priority = max(self.max_priority, measured)
 
     def sample(
         self, batch_size: int, online_size: int, n_demo: int | None, rng: np.random.Generator | None = None

@@ -58,10 +58,12 @@ def test_priorities_follow_the_td_errors(demos: DemoDataset) -> None:
     assert buffer.priorities is not None and buffer._priority_model is model
     top = buffer.priorities.max_priority
     first = buffer.sample(64)
-    rows, cols, n_online, _ = buffer._last_batch
+    rows, cols, n_online, _, _ = buffer._last_batch
     errors = td_errors(model, first)
     buffer.sample(64)  # updates the previous batch's priorities
     np.testing.assert_allclose(buffer.priorities.online[rows[:n_online], cols[:n_online]], errors[:n_online] + 1e-3)
+    # the maximum is the largest |delta| + eps measured, without the demonstration bonus
+    assert buffer.priorities.max_priority == pytest.approx(max(top, float(errors.max()) + 1e-3))
     np.testing.assert_allclose(buffer.priorities.demo[rows[n_online:] - buffer.buffer_size], errors[n_online:] + 1e-3 + 0.1)
     assert 0 < buffer.last_n_demo_samples < 64 and buffer.current_demo_ratio() == buffer.last_n_demo_samples / 64
     # the TD error by hand: r + gamma (1 - done) min Q'(s', pi'(s')) - Q_1(s, a)
@@ -74,6 +76,32 @@ def test_priorities_follow_the_td_errors(demos: DemoDataset) -> None:
     assert before >= top
     model.learn(1, callback=DemoBufferCallback(), reset_num_timesteps=False)
     assert (buffer.priorities.online[(buffer.pos - 1) % buffer.buffer_size] == buffer.priorities.max_priority).all()
+
+
+def test_rows_overwritten_after_the_draw_keep_their_new_priority(demos: DemoDataset) -> None:
+    """Once the FIFO wraps, ``add()`` between two draws replaces rows of the drawn batch: their TD error is stale."""
+    env = gym.make(ENV_ID)
+    model = TD3("MlpPolicy", env, seed=0, learning_starts=10, batch_size=32, buffer_size=20, policy_kwargs={"net_arch": [32]},
+                replay_buffer_class=DemoReplayBuffer,
+                replay_buffer_kwargs={"demos": demos, "demo_ratio": 0.5, "prioritized": True})  # fmt: skip
+    buffer = model.replay_buffer
+    model.learn(45, callback=DemoBufferCallback())
+    assert buffer.full
+    first = buffer.sample(200)  # every one of the 20 online rows is in it, almost surely
+    rows, _, n_online, _, _ = buffer._last_batch
+    assert set(rows[:n_online]) == set(range(20))
+    errors = td_errors(model, first)
+    obs, _ = env.reset(seed=1)
+    written = []
+    for _ in range(3):  # the train_freq new transitions of the next rollout
+        written.append(buffer.pos)
+        buffer.add(obs[None], obs[None], np.zeros((1, 3), dtype=np.float32), np.zeros(1), np.zeros(1), [{}])
+    entered = buffer.priorities.max_priority
+    buffer.sample(200)  # writes the first batch's priorities back
+    np.testing.assert_array_equal(buffer.priorities.online[written, 0], entered)
+    kept = ~np.isin(rows[:n_online], written)
+    np.testing.assert_allclose(buffer.priorities.online[rows[:n_online][kept], 0], errors[:n_online][kept] + 1e-3)
+    assert buffer.priorities.max_priority == pytest.approx(max(entered, float(errors.max()) + 1e-3))
 
 
 def test_pickled_with_the_buffer_without_the_model(demos: DemoDataset, tmp_path: Path) -> None:
