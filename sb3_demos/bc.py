@@ -77,6 +77,22 @@ def _as_tensor(observations: Any, device: th.device) -> Any:
     return th.as_tensor(observations, device=device)
 
 
+def update_vec_normalize(model: BaseAlgorithm, observations: Observations) -> None:
+    """Add raw observations to the observation statistics of the model's ``VecNormalize`` (if it normalises them).
+
+    :param model: the model whose env holds the statistics
+    :param observations: a batch of raw observations (a dict of arrays for Dict observations)
+    """
+    vec_normalize = model.get_vec_normalize_env()
+    if vec_normalize is None or not vec_normalize.norm_obs:
+        return
+    if isinstance(observations, dict):
+        for key in vec_normalize.norm_obs_keys or []:
+            vec_normalize.obs_rms[key].update(np.asarray(observations[key], dtype=np.float32))  # type: ignore[index]
+    else:
+        vec_normalize.obs_rms.update(np.asarray(observations, dtype=np.float32))  # type: ignore[union-attr]
+
+
 def prepare_observations(model: BaseAlgorithm, dataset: DemoDataset, init_vec_normalize: bool = True) -> Observations:
     """Demonstration observations as the model's actor will see them (VecNormalize applied).
 
@@ -89,11 +105,7 @@ def prepare_observations(model: BaseAlgorithm, dataset: DemoDataset, init_vec_no
     vec_normalize = model.get_vec_normalize_env()
     if vec_normalize is not None and vec_normalize.norm_obs:
         if init_vec_normalize:
-            if isinstance(observations, dict):
-                for key in vec_normalize.norm_obs_keys or []:
-                    vec_normalize.obs_rms[key].update(observations[key])  # type: ignore[index]
-            else:
-                vec_normalize.obs_rms.update(observations)  # type: ignore[union-attr]
+            update_vec_normalize(model, observations)
         normalized = vec_normalize.normalize_obs(observations)
         if isinstance(normalized, dict):
             return {key: np.asarray(value, dtype=np.float32) for key, value in normalized.items()}

@@ -34,7 +34,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from tqdm.auto import tqdm
 
-from sb3_demos.bc import BCResult, behaviour_clone
+from sb3_demos.bc import BCResult, behaviour_clone, update_vec_normalize
 from sb3_demos.demos import (
     DemoDataset,
     Observations,
@@ -85,6 +85,21 @@ def _check_positive_int(name: str, value: Any, minimum: int) -> None:
         raise ValueError(f"`{name}` must be an integer >= {minimum}, got {value!r}")
 
 
+def _check_arguments(
+    n_rounds: Any, n_episodes_per_round: Any, beta: Any, noise_std: Any, bc_kwargs: dict[str, Any] | None
+) -> tuple[Callable[[int], float], dict[str, Any]]:
+    """``ValueError`` naming the first bad argument of :func:`dagger`; the beta schedule and a copy of ``bc_kwargs``."""
+    _check_positive_int("n_rounds", n_rounds, 0)
+    _check_positive_int("n_episodes_per_round", n_episodes_per_round, 1)
+    schedule = _beta_schedule(beta)
+    if isinstance(noise_std, bool) or not isinstance(noise_std, (int, float)) or not np.isfinite(noise_std) or noise_std < 0:
+        raise ValueError(f"`noise_std` must be a finite number >= 0, got {noise_std!r}")
+    bc_kwargs = dict(bc_kwargs or {})
+    if "seed" in bc_kwargs:
+        raise ValueError("`bc_kwargs` cannot set `seed`: every round clones with `seed + round`")
+    return schedule, bc_kwargs
+
+
 def dagger(
     model: BaseAlgorithm,
     expert: Any,
@@ -120,21 +135,17 @@ def dagger(
     :param relabel_demos: replace the initial demonstrations' actions (executed, noise included) by
         the expert's deterministic labels of their states, as every later round is labelled
     :param bc_kwargs: keyword arguments of :func:`~sb3_demos.bc.behaviour_clone` for every round
-        (``n_epochs``, ``batch_size``, ``patience``, ...); its ``seed`` is ``seed + round``
+        (``n_epochs``, ``batch_size``, ``patience``, ...); its ``seed`` is ``seed + round``. With
+        ``init_vec_normalize`` (the default) a ``VecNormalize``'s observation statistics count every
+        labelled state once: the initial data before round 0, each round's new states before its cloning
     :param dataset_path: where to save the aggregated dataset (``.npz`` or ``minari:<id>``) at the end
     :param seed: seeds the rollouts' resets, the ``beta`` draws and the cloning
     :param progress_bar: show a progress bar over the rollout episodes
     :param verbose: 1 prints a line per round
     :return: the rounds' statistics and the aggregated dataset
     """
-    _check_positive_int("n_rounds", n_rounds, 0)
-    _check_positive_int("n_episodes_per_round", n_episodes_per_round, 1)
-    schedule = _beta_schedule(beta)
-    if isinstance(noise_std, bool) or not isinstance(noise_std, (int, float)) or not np.isfinite(noise_std) or noise_std < 0:
-        raise ValueError(f"`noise_std` must be a finite number >= 0, got {noise_std!r}")
-    bc_kwargs = dict(bc_kwargs or {})
-    if "seed" in bc_kwargs:
-        raise ValueError("`bc_kwargs` cannot set `seed`: every round clones with `seed + round`")
+    schedule, bc_kwargs = _check_arguments(n_rounds, n_episodes_per_round, beta, noise_std, bc_kwargs)
+    init_vec_normalize = bool(bc_kwargs.pop("init_vec_normalize", True))
     env = model.get_env()
     if env is None:
         raise ValueError("DAgger needs a model with an env (model.get_env() is None)")
@@ -169,7 +180,15 @@ def dagger(
         else:
             round_beta = first_beta
         aggregated = _aggregate(rounds)
-        bc = behaviour_clone(model, aggregated, seed=seed + round_index, **{"progress_bar": False, "verbose": 0, **bc_kwargs})
+        if round_index > 0 and init_vec_normalize:
+            update_vec_normalize(model, rounds[-1].observations)  # only the new states: each is counted once
+        bc = behaviour_clone(
+            model,
+            aggregated,
+            seed=seed + round_index,
+            init_vec_normalize=init_vec_normalize and round_index == 0,
+            **{"progress_bar": False, "verbose": 0, **bc_kwargs},
+        )
         result.betas.append(round_beta)
         result.expert_action_fractions.append(fraction)
         result.rollout_success.append(success)

@@ -114,6 +114,19 @@ def test_vec_normalize_rollouts_see_raw_observations_and_leave_the_statistics(de
     np.testing.assert_array_equal(data.observations[data.episode_ids >= 3], reference.observations)  # raw, not normalised
 
 
+def test_vec_normalize_counts_every_labelled_state_once(demos: DemoDataset) -> None:
+    venv = VecNormalize(DummyVecEnv([lambda: gym.make(ENV_ID)]), norm_reward=False)
+    model = td3(venv)
+    before = venv.obs_rms.count
+    result = dagger(model, "ik", demos, n_rounds=3, n_episodes_per_round=2, beta=0.5, noise_std=0.1,
+                    bc_kwargs=FAST_BC, seed=2, progress_bar=False, verbose=0)  # fmt: skip
+    assert len(result.dataset) == len(demos) + 3 * 2 * 21
+    assert venv.obs_rms.count - before == pytest.approx(len(result.dataset), abs=1e-6)
+    observations = result.dataset.observations.astype(np.float64)
+    np.testing.assert_allclose(venv.obs_rms.mean, observations.mean(axis=0), rtol=1e-4, atol=1e-3)
+    np.testing.assert_allclose(venv.obs_rms.var, observations.var(axis=0), rtol=1e-3, atol=1e-2)
+
+
 class _WrongShapeExpert:
     def __init__(self, env: gym.Env) -> None:
         pass
