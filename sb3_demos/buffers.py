@@ -15,7 +15,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from sb3_demos.recipes import load_demos
 from sb3_demos.demos import DemoDataset, buffer_actions_and_timeouts, check_ratio
-from sb3_demos.priorities import Priorities, check_priority_settings, td_errors
+from sb3_demos.priorities import Priorities, check_priority_model, check_priority_settings, td_errors
 from sb3_demos.wrappers import demos_for_env
 
 
@@ -179,8 +179,9 @@ class DemoReplayBuffer(ReplayBuffer):
     def set_priority_model(self, model: BaseAlgorithm) -> None:
         """The model whose TD errors set the priorities (``prioritized``; ``DemoBufferCallback`` calls it).
 
-        :param model: TD3, DDPG or SAC
+        :param model: DDPG, TD3, SAC or TQC
         """
+        check_priority_model(model)
         self._priority_model = model
 
     def __getstate__(self) -> dict[str, Any]:

@@ -25,19 +25,34 @@ not clone again. Logs ``train/ibrl_act_il`` and ``train/ibrl_target_il``: the fr
 acting decisions (evaluation episodes included) and target decisions the IL policy won since the
 last log.
 
+Observation normalisation: the IL policy always sees observations normalised exactly as it was
+trained on them. With ``VecNormalize(norm_obs=True)`` the RL networks get observations normalised
+with the *running* statistics, which keep moving; the policy keeps two sets of statistics in its
+state dict (so a saved model carries them): the IL policy's own, frozen when it is made (the
+training env's right after the cloning, or the ``vecnormalize.pkl`` of an ``il_policy`` model;
+none if that model had none), and the current ones, which :class:`IBRLCallback` copies from the
+training env after every step. The IL policy's input is the observation mapped back to raw
+units with the current statistics and normalised with its own (unchanged when both are the
+same). Exact except where ``VecNormalize`` clipped an observation at ``clip_obs`` (raw units
+beyond that are unknown).
+
 In a YAML: ``policy: "sb3_demos.ibrl.IBRLTD3Policy"`` and the callback (see ``hyperparams/td3_ibrl.yml``).
 """
 
 from __future__ import annotations
 
 import copy
+import math
 import weakref
 from pathlib import Path
 from typing import Any, cast
 
+import numpy as np
 import torch as th
+from gymnasium import spaces
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.type_aliases import PyTorchObs
+from stable_baselines3.common.vec_env import VecNormalize
 from stable_baselines3.td3.policies import Actor, TD3Policy
 
 from sb3_demos.demos import DemoDataset
@@ -80,7 +95,7 @@ class IBRLTargetActor(Actor):
         policy = reference() if reference is not None else None
         if policy is None or not bool(policy.il_ready):
             return actions
-        chosen, il_wins = choose(policy.critic_target, obs, actions, policy.il_actor(obs))
+        chosen, il_wins = choose(policy.critic_target, obs, actions, policy.il_actions(obs))
         policy.count("target", il_wins)
         return chosen
 
@@ -94,6 +109,13 @@ class IBRLTD3Policy(TD3Policy):
 
     actor_target: IBRLTargetActor
     il_ready: th.Tensor
+    obs_stats: th.Tensor
+    il_obs_stats: th.Tensor
+    obs_norm: th.Tensor
+    il_obs_norm: th.Tensor
+
+    #: normalisation buffers (``[mean, var]``, ``[epsilon, clip_obs]``) absent from models saved by sb3-demos 0.1.0
+    NORMALISATION_KEYS = ("obs_stats", "il_obs_stats", "obs_norm", "il_obs_norm")
 
     def _build(self, lr_schedule: Any) -> None:
         super()._build(lr_schedule)
@@ -107,7 +129,63 @@ class IBRLTD3Policy(TD3Policy):
         self.il_actor.requires_grad_(False)
         self.il_actor.set_training_mode(False)
         self.register_buffer("il_ready", th.zeros((), dtype=th.bool))
+        for name, value in self._identity_normalisation().items():
+            self.register_buffer(name, value.to(self.device))
         self.ibrl_counts: dict[str, list[int]] = {"act": [0, 0], "target": [0, 0]}
+
+    def _identity_normalisation(self) -> dict[str, th.Tensor]:
+        """No normalisation: mean 0, var 1, epsilon 0 and clip inf (``[epsilon, clip] = [0, inf]``, ``obs_norm[1] = inf``)."""
+        shape = self.observation_space.shape or ()
+        stats = th.stack([th.zeros(shape), th.ones(shape)])
+        identity = th.tensor([0.0, math.inf])
+        return {"obs_stats": stats, "il_obs_stats": stats.clone(), "obs_norm": identity, "il_obs_norm": identity.clone()}
+
+    def load_state_dict(self, state_dict: Any, strict: bool = True, assign: bool = False) -> Any:
+        missing = {key: value for key, value in self._identity_normalisation().items() if key not in state_dict}
+        return super().load_state_dict({**state_dict, **missing}, strict=strict, assign=assign)
+
+    def set_observation_statistics(self, vec_normalize: VecNormalize | None, il: bool = False) -> None:
+        """Copy a ``VecNormalize``'s observation statistics into the current (or, ``il=True``, the IL policy's) set.
+
+        :param vec_normalize: the statistics' env; ``None`` or ``norm_obs=False``: no normalisation
+        :param il: set the IL policy's frozen statistics instead of the current ones
+        """
+        prefix = "il_obs" if il else "obs"
+        stats, norm = getattr(self, f"{prefix}_stats"), getattr(self, f"{prefix}_norm")
+        if vec_normalize is None or not vec_normalize.norm_obs:
+            identity = self._identity_normalisation()
+            stats.copy_(identity["obs_stats"])
+            norm.copy_(identity["obs_norm"])
+            return
+        rms = vec_normalize.obs_rms
+        if isinstance(rms, dict):
+            raise TypeError("IBRLTD3Policy supports Box observations; VecNormalize holds Dict statistics")
+        stats.copy_(th.as_tensor(np.stack([rms.mean, rms.var]), dtype=stats.dtype))
+        norm.copy_(th.tensor([vec_normalize.epsilon, vec_normalize.clip_obs], dtype=norm.dtype))
+
+    def il_observations(self, obs: th.Tensor) -> th.Tensor:
+        """Observations as the policy gets them, normalised as the IL policy was trained (see the module docstring).
+
+        :param obs: a batch, normalised with the current statistics (if any)
+        :return: the batch, normalised with the IL policy's statistics (if any)
+        """
+        if th.equal(self.obs_stats, self.il_obs_stats) and th.equal(self.obs_norm, self.il_obs_norm):
+            return obs
+        raw = obs
+        if math.isfinite(float(self.obs_norm[1])):
+            raw = obs * th.sqrt(self.obs_stats[1] + self.obs_norm[0]) + self.obs_stats[0]
+        if not math.isfinite(float(self.il_obs_norm[1])):
+            return raw
+        clip = float(self.il_obs_norm[1])
+        return th.clamp((raw - self.il_obs_stats[0]) / th.sqrt(self.il_obs_stats[1] + self.il_obs_norm[0]), -clip, clip)
+
+    def il_actions(self, obs: th.Tensor) -> th.Tensor:
+        """The IL policy's actions for a batch the policy was given.
+
+        :param obs: observations as the RL actor sees them
+        :return: actions in [-1, 1]
+        """
+        return self.il_actor(self.il_observations(obs))
 
     def set_il_actor(self, state_dict: dict[str, th.Tensor]) -> None:
         """Install the IL policy's weights (an ``Actor`` state dict of this policy's architecture) and switch IBRL on.
@@ -134,7 +212,7 @@ class IBRLTD3Policy(TD3Policy):
         actions = self.actor(observation)
         if not bool(self.il_ready):
             return actions
-        chosen, il_wins = choose(self.critic, observation, actions, self.il_actor(observation))
+        chosen, il_wins = choose(self.critic, observation, actions, self.il_actions(cast(th.Tensor, observation)))
         self.count("act", il_wins)
         return chosen
 
@@ -178,17 +256,13 @@ class IBRLCallback(BaseCallback):
 
     def _on_training_start(self) -> None:
         policy = self._policy()
+        if not isinstance(policy.observation_space, spaces.Box):
+            raise TypeError(f"IBRLTD3Policy supports Box observations, got {policy.observation_space}")
         if bool(policy.il_ready):
+            self._sync_statistics()
             return
         if self.il_policy is not None:
-            from sb3_demos.experts import ModelExpert
-
-            il_actor = getattr(ModelExpert.load(self.il_policy).model, "actor", None)
-            if not isinstance(il_actor, Actor):
-                raise TypeError(f"{self.il_policy} is not a TD3/DDPG model (its policy has no deterministic Actor)")
-            policy.set_il_actor(il_actor.state_dict())
-            if self.verbose:
-                print(f"IBRL: IL policy from the actor of {self.il_policy}")
+            self._load_il_policy(policy)
             return
         from sb3_demos.bc import behaviour_clone
 
@@ -196,12 +270,37 @@ class IBRLCallback(BaseCallback):
         initial = copy.deepcopy(policy.actor.state_dict())
         behaviour_clone(self.model, demos, **{"verbose": self.verbose, **self.bc_kwargs})
         policy.set_il_actor(policy.actor.state_dict())
+        policy.set_observation_statistics(self.model.get_vec_normalize_env(), il=True)  # what it was cloned on, frozen
+        self._sync_statistics()
         policy.actor.load_state_dict(initial)  # the RL actor starts from scratch, as in IBRL
         policy.actor_target.load_state_dict(initial)
         if self.verbose:
             print("IBRL: IL policy cloned from the demonstrations; the RL actor starts from its initial weights")
 
+    def _load_il_policy(self, policy: IBRLTD3Policy) -> None:
+        """The IL policy from the actor of the ``il_policy`` model, with that model's own normalisation."""
+        import gymnasium as gym
+
+        from sb3_demos.experts import ModelExpert
+
+        venv: Any = self.training_env.venv if isinstance(self.training_env, VecNormalize) else self.training_env
+        env = venv.envs[0] if hasattr(venv, "envs") else gym.make(venv.get_attr("spec", [0])[0].id)
+        expert = ModelExpert.load(cast(Any, self.il_policy), env)
+        il_actor = getattr(expert.model, "actor", None)
+        if not isinstance(il_actor, Actor):
+            raise TypeError(f"{self.il_policy} is not a TD3/DDPG model (its policy has no deterministic Actor)")
+        policy.set_il_actor(il_actor.state_dict())
+        policy.set_observation_statistics(expert.vec_normalize, il=True)
+        self._sync_statistics()
+        if self.verbose:
+            normalised = "with its VecNormalize statistics" if expert.vec_normalize is not None else "on raw observations"
+            print(f"IBRL: IL policy from the actor of {self.il_policy} ({normalised})")
+
+    def _sync_statistics(self) -> None:
+        self._policy().set_observation_statistics(self.model.get_vec_normalize_env())
+
     def _on_rollout_end(self) -> None:
+        self._sync_statistics()
         policy = self._policy()
         for kind, tally in policy.ibrl_counts.items():
             if tally[1]:
@@ -209,4 +308,5 @@ class IBRLCallback(BaseCallback):
             tally[0] = tally[1] = 0
 
     def _on_step(self) -> bool:
+        self._sync_statistics()  # the running statistics moved with this step's observations
         return True

@@ -15,7 +15,10 @@ keeps its new maximum priority: the TD error measured was the replaced transitio
 
 TD error: ``r + discount * (1 - done) * min_i Q'_i(s', pi'(s')) - Q_1(s, a)`` with the target
 actor (TD3/DDPG; SAC: its deterministic action, without the entropy term) and no target-policy
-smoothing noise.
+smoothing noise. TQC (sb3-contrib): the mean of the target quantiles TQC keeps (all critics'
+quantiles of ``s'`` sorted, the top ``top_quantiles_to_drop_per_net * n_critics`` dropped) against
+the mean of all current quantiles of ``(s, a)``. Other algorithms are refused by
+:func:`check_priority_model`.
 
 No importance-sampling weights: SB3's critic losses take none, and applying them would mean
 copying ``TD3.train``. In expectation, weights ``(N P(i)) ** -beta`` are the same as sampling with
@@ -48,10 +51,23 @@ def check_priority_settings(alpha: Any, eps: Any, eps_demo: Any) -> None:
         raise ValueError(f"`priority_eps` must be > 0 (every transition stays drawable), got {eps!r}")
 
 
+def check_priority_model(model: BaseAlgorithm) -> None:
+    """``TypeError`` unless :func:`td_errors` knows the model's critics (DDPG, TD3, SAC, TQC).
+
+    :param model: the model that will set the priorities
+    """
+    policy = getattr(model, "policy", None)
+    if not (hasattr(policy, "critic") and hasattr(policy, "critic_target") and hasattr(policy, "actor")):
+        raise TypeError(
+            f"prioritized replay computes TD errors with an actor and critics (DDPG, TD3, SAC, TQC); "
+            f"{type(model).__name__} has none"
+        )
+
+
 def td_errors(model: BaseAlgorithm, samples: ReplayBufferSamples) -> np.ndarray:
     """``|delta|`` of a batch under the model's current networks (see the module docstring).
 
-    :param model: TD3, DDPG or SAC
+    :param model: DDPG, TD3, SAC or TQC
     :param samples: a batch as the buffer returned it
     :return: one float64 per transition
     """
@@ -62,9 +78,17 @@ def td_errors(model: BaseAlgorithm, samples: ReplayBufferSamples) -> np.ndarray:
             next_actions = policy.actor_target(samples.next_observations)
         else:
             next_actions = deterministic_actions(model, samples.next_observations)
-        next_q = th.cat(policy.critic_target(samples.next_observations, next_actions), dim=1).min(dim=1, keepdim=True).values
+        next_values = policy.critic_target(samples.next_observations, next_actions)
+        current_values = policy.critic(samples.observations, samples.actions)
+        if isinstance(next_values, th.Tensor):  # TQC: (batch, n_critics, n_quantiles)
+            n_critics, n_quantiles = next_values.shape[1:]
+            n_kept = n_critics * n_quantiles - int(getattr(model, "top_quantiles_to_drop_per_net", 0)) * n_critics
+            next_q = th.sort(next_values.reshape(len(next_values), -1), dim=1).values[:, :n_kept].mean(dim=1, keepdim=True)
+            current = current_values.mean(dim=(1, 2)).unsqueeze(1)
+        else:
+            next_q = th.cat(next_values, dim=1).min(dim=1, keepdim=True).values
+            current = current_values[0]
         target = samples.rewards + (1 - samples.dones) * discounts * next_q
-        current = policy.critic(samples.observations, samples.actions)[0]
     return (target - current).abs().squeeze(1).double().cpu().numpy()
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 
 import gymnasium as gym
@@ -9,6 +10,8 @@ import numpy as np
 import pytest
 import torch as th
 from stable_baselines3 import SAC, TD3
+from stable_baselines3.common.running_mean_std import RunningMeanStd
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 import sb3_demos_envs  # noqa: F401
 from sb3_demos.collection import collect_demos
@@ -160,3 +163,54 @@ def test_td3_ibrl_yaml_with_rl_zoo3(repo: Path, seeded_cwd: Path) -> None:
             action = model.policy.il_actor(th.as_tensor(obs[None])).numpy()[0]
             obs, _, _, _, info = env.step(action)
     assert info["is_success"], info["distance"]
+
+
+def normalise(raw: np.ndarray, rms: RunningMeanStd, epsilon: float = 1e-8, clip: float = 10.0) -> np.ndarray:
+    return np.clip((raw - rms.mean) / np.sqrt(rms.var + epsilon), -clip, clip).astype(np.float32)
+
+
+def test_il_policy_keeps_the_statistics_it_was_cloned_with(demos: DemoDataset, tmp_path: Path) -> None:
+    venv = VecNormalize(DummyVecEnv([lambda: gym.make(ENV_ID)]), norm_reward=False)
+    model = TD3(IBRLTD3Policy, venv, seed=0, learning_starts=50, policy_kwargs={"net_arch": [32, 32]})
+    model.learn(0, callback=IBRLCallback(demos=demos, n_epochs=20, verbose=0))  # clones at training start, no step
+    frozen = copy.deepcopy(venv.obs_rms)
+    raw = demos.observations.astype(np.float32)
+    policy = model.policy
+    with th.no_grad():
+        expected = policy.il_actor(th.as_tensor(normalise(raw, frozen))).numpy()
+    model.learn(300, callback=IBRLCallback(demos=demos, n_epochs=20, verbose=0), reset_num_timesteps=False)
+    assert np.abs(venv.obs_rms.mean - frozen.mean).max() > 0.1  # the running statistics moved
+    current = venv.normalize_obs(raw)
+    assert (np.abs(current) < 10).all()  # nothing clipped: the raw units are recoverable
+    with th.no_grad():
+        seen = policy.il_actions(th.as_tensor(current)).numpy()
+        drifted = policy.il_actor(th.as_tensor(current)).numpy()  # what the IL policy saw before the fix
+    np.testing.assert_allclose(seen, expected, atol=1e-5)
+    assert np.abs(drifted - expected).max() > 1e-2
+    # saved with the model: a loaded policy maps the same way
+    model.save(tmp_path / "ibrl.zip")
+    loaded = TD3.load(tmp_path / "ibrl.zip")
+    with th.no_grad():
+        np.testing.assert_array_equal(loaded.policy.il_actions(th.as_tensor(current)).numpy(), seen)
+
+
+def test_il_policy_from_a_model_uses_that_models_normalisation(demos: DemoDataset, tmp_path: Path) -> None:
+    from sb3_demos.experts import ModelExpert
+
+    teacher_env = VecNormalize(DummyVecEnv([lambda: gym.make(ENV_ID)]), norm_reward=False)
+    teacher = TD3("MlpPolicy", teacher_env, seed=0, learning_starts=100, policy_kwargs={"net_arch": [32, 32]})
+    teacher.learn(200)
+    teacher.save(tmp_path / "teacher.zip")
+    teacher_env.save(str(tmp_path / "vecnormalize.pkl"))
+    venv = VecNormalize(DummyVecEnv([lambda: gym.make(ENV_ID)]), norm_reward=False)
+    model = TD3(IBRLTD3Policy, venv, seed=1, learning_starts=300, policy_kwargs={"net_arch": [32, 32]})
+    model.learn(250, callback=IBRLCallback(il_policy=str(tmp_path / "teacher.zip"), verbose=0))
+    raw = demos.observations.astype(np.float32)
+    current = venv.normalize_obs(raw)
+    rows = (np.abs(current) < 10).all(axis=1)
+    assert rows.sum() > 20
+    expert = ModelExpert.load(tmp_path / "teacher.zip", gym.make(ENV_ID))
+    assert expert.vec_normalize is not None
+    with th.no_grad():
+        seen = model.policy.il_actions(th.as_tensor(current[rows])).numpy()
+    np.testing.assert_allclose(seen, expert.predict(raw[rows], deterministic=True)[0], atol=1e-5)

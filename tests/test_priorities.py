@@ -160,3 +160,31 @@ def test_yaml_with_rl_zoo3(conf: str, repo: Path, seeded_cwd: Path) -> None:
         assert "demo_ratio" in result.stdout
     else:
         assert "q_filter_kept" in result.stdout
+
+
+def test_tqc_td_errors_use_the_kept_target_quantiles(demos: DemoDataset) -> None:
+    from sb3_contrib import TQC
+
+    model = TQC("MlpPolicy", gym.make(ENV_ID), seed=0, learning_starts=10, batch_size=16, top_quantiles_to_drop_per_net=2,
+                policy_kwargs={"net_arch": [16], "n_quantiles": 5, "n_critics": 2}, replay_buffer_class=DemoReplayBuffer,
+                replay_buffer_kwargs={"demos": demos, "prioritized": True})  # fmt: skip
+    model.learn(30, callback=DemoBufferCallback())  # trains with priorities from TQC's quantile critics
+    batch = model.replay_buffer.sample(16)
+    errors = td_errors(model, batch)
+    with th.no_grad():
+        next_actions = model.actor(batch.next_observations, deterministic=True)
+        quantiles = model.critic_target(batch.next_observations, next_actions).reshape(16, -1)  # 2 critics x 5
+        kept = th.sort(quantiles, dim=1).values[:, :6].mean(dim=1, keepdim=True)  # 10 - 2 * 2 dropped
+        current = model.critic(batch.observations, batch.actions).reshape(16, -1).mean(dim=1, keepdim=True)
+        by_hand = (batch.rewards + model.gamma * (1 - batch.dones) * kept - current).abs().squeeze(1)
+    np.testing.assert_allclose(errors, by_hand.numpy(), rtol=1e-5)
+    assert errors.shape == (16,) and np.isfinite(errors).all()
+
+
+def test_a_model_without_critics_is_refused_up_front(demos: DemoDataset) -> None:
+    from stable_baselines3 import PPO
+
+    env = gym.make(ENV_ID)
+    buffer = DemoReplayBuffer(100, env.observation_space, env.action_space, demos=demos, prioritized=True)
+    with pytest.raises(TypeError, match="prioritized replay computes TD errors with an actor and critics"):
+        buffer.set_priority_model(PPO("MlpPolicy", env, n_steps=64, batch_size=64))
