@@ -149,13 +149,17 @@ def behaviour_clone(
     :param init_vec_normalize: first update the model's ``VecNormalize`` statistics with the
         demonstration observations
     :param seed: seeds the split and the minibatch order
-    :param progress_bar: show a progress bar over epochs
+    :param progress_bar: show a progress bar over epochs (only on a terminal: none in a log file)
     :param verbose: 1 prints a summary
     :return: the losses per epoch and the epoch whose weights were kept
     """
     _check_arguments(n_epochs=n_epochs, batch_size=batch_size, patience=patience, validation_fraction=validation_fraction)
-    dataset = demos_for_env(load_demos(demos), model.get_env(), verbose=verbose)
+    env = model.get_env()
+    dataset = demos_for_env(load_demos(demos), env, verbose=verbose)
     dataset.check_spaces(model.observation_space, model.action_space)
+    spec = env.get_attr("spec", [0])[0] if env is not None else None
+    if spec is not None:  # same spaces, another task (a fixed target's demos on random targets) is refused
+        dataset.check_env_id(spec.id, demos if isinstance(demos, (str, Path)) else None)
     observations = prepare_observations(model, dataset, init_vec_normalize)
     targets = _targets(model, dataset.actions.astype(np.float32)).astype(np.float32)
 
@@ -178,7 +182,7 @@ def behaviour_clone(
     model.policy.set_training_mode(True)
     result = BCResult(n_train=len(train_act), n_validation=len(val_act))
     best_loss, best_state, stale = math.inf, [p.detach().clone() for p in params], 0
-    bar = tqdm(range(n_epochs), desc="behaviour cloning", disable=not progress_bar, unit="epoch")
+    bar = tqdm(range(n_epochs), desc="behaviour cloning", disable=None if progress_bar else True, unit="epoch")
     for epoch in bar:
         order = th.as_tensor(rng.permutation(len(train_act)), device=device)
         total = 0.0

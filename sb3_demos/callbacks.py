@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from stable_baselines3.common.callbacks import BaseCallback
 
 from sb3_demos.buffers import DemoReplayBuffer
@@ -59,7 +61,9 @@ class DemoBufferCallback(BaseCallback):
         spec = self.training_env.get_attr("spec", [0])[0]
         recorded = buffer.demo_metadata.get("env_id")
         if spec is not None and recorded is not None and bare_env_id(recorded) != bare_env_id(spec.id):
-            raise ValueError(f"the demonstrations were collected on {recorded!r}, the model trains on {spec.id!r}")
+            source = buffer.demos_spec.get("path") if isinstance(buffer.demos_spec, dict) else buffer.demos_spec
+            where = f"{source}: " if isinstance(source, (str, Path)) else ""
+            raise ValueError(f"{where}the demonstrations were collected on {recorded!r}, the model trains on {spec.id!r}")
         if self.verbose:
             print(f"{buffer.n_demos} demonstration transitions from {recorded}, demo ratio {buffer.current_demo_ratio():.2f}")
 

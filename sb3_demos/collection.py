@@ -163,7 +163,7 @@ def collect_demos(
         the summary counts the discarded ones
     :param n_envs: number of collection processes (one env each)
     :param gym_packages: modules that register the env id, imported in every process (as rl_zoo3's ``--gym-packages``)
-    :param progress_bar: show a progress bar over episodes
+    :param progress_bar: show a progress bar over episodes (only on a terminal: none in a log file)
     :param verbose: 1 prints a summary when done
     :return: the demonstrations, with their metadata
     """
@@ -179,7 +179,7 @@ def collect_demos(
         env_id=env_id, expert=expert, noise_std=float(noise_std), env_kwargs=env_kwargs, expert_kwargs=expert_kwargs,
         only_successful=only_successful, gym_packages=gym_packages,
     )  # fmt: skip
-    with tqdm(total=n_episodes, desc=f"collecting {env_id}", disable=not progress_bar, unit="episode") as bar:
+    with tqdm(total=n_episodes, desc=f"collecting {env_id}", disable=None if progress_bar else True, unit="episode") as bar:
         if n_envs == 1:
             records = [_record(n_episodes=n_episodes, seed=seed, progress=_Bar(bar), **settings)]
         else:
@@ -217,7 +217,9 @@ def collect_demos(
     if verbose:
         print(
             f"{env_id}: {summary['episodes']} episodes, {summary['transitions']} transitions, "
-            f"success rate {summary['success_rate']:.1%}, mean return {summary['mean_return']:.1f} "
+            f"success rate {summary['success_rate']:.1%} "
+            f"({f'with action noise std {noise_std:g}' if noise_std > 0 else 'without action noise'}), "
+            f"mean return {summary['mean_return']:.1f} "
             f"+/- {summary['std_return']:.1f}"
             + (f", {summary['discarded_episodes']} unsuccessful episodes discarded" if only_successful else "")
             + (f", {summary['penalty_episodes']} episodes entering a penalty zone" if record.has_zones else "")
@@ -253,19 +255,35 @@ def _record_in_processes(settings: dict[str, Any], n_episodes: int, seed: int, n
     shares = [n_episodes // n_envs + (i < n_episodes % n_envs) for i in range(n_envs)]
     seeds = [int(child.generate_state(1)[0]) for child in np.random.SeedSequence(seed).spawn(n_envs)]
     context = multiprocessing.get_context("forkserver")  # workers forked from a fresh process: no torch state
-    with context.Manager() as manager, ProcessPoolExecutor(n_envs, mp_context=context) as pool:
-        progress = manager.Queue()
-        futures = [
-            pool.submit(_record_in_process, {**settings, "n_episodes": share, "seed": s, "progress": progress})
-            for share, s in zip(shares, seeds, strict=True)
-            if share > 0
-        ]
-        while not all(future.done() for future in futures):
-            try:
-                bar.update(progress.get(timeout=0.2))
-            except queue.Empty:
-                pass
-        return [future.result() for future in futures]
+    # Ctrl-C reaches the whole process group: the workers ignore it and the parent stops them
+    with context.Manager() as manager:
+        pool = ProcessPoolExecutor(n_envs, mp_context=context, initializer=_ignore_interrupts)
+        try:
+            progress = manager.Queue()
+            futures = [
+                pool.submit(_record_in_process, {**settings, "n_episodes": share, "seed": s, "progress": progress})
+                for share, s in zip(shares, seeds, strict=True)
+                if share > 0
+            ]
+            while not all(future.done() for future in futures):
+                try:
+                    bar.update(progress.get(timeout=0.2))
+                except queue.Empty:
+                    pass
+            return [future.result() for future in futures]
+        except BaseException:
+            for process in list(getattr(pool, "_processes", {}).values()):  # no worker left running
+                process.terminate()
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+        finally:
+            pool.shutdown(wait=True)
+
+
+def _ignore_interrupts() -> None:
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _merge(records: list[_Episodes]) -> _Episodes:

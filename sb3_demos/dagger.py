@@ -140,7 +140,7 @@ def dagger(
         labelled state once: the initial data before round 0, each round's new states before its cloning
     :param dataset_path: where to save the aggregated dataset (``.npz`` or ``minari:<id>``) at the end
     :param seed: seeds the rollouts' resets, the ``beta`` draws and the cloning
-    :param progress_bar: show a progress bar over the rollout episodes
+    :param progress_bar: show a progress bar over the rollout episodes (only on a terminal)
     :param verbose: 1 prints a line per round
     :return: the rounds' statistics and the aggregated dataset
     """
@@ -273,7 +273,9 @@ class _Rollout:
         finished: list[dict[str, list[Any]]] = []
         successes: list[bool] = []
         n_expert = n_steps = 0
-        bar = tqdm(total=n_episodes, desc=f"DAgger round {round_index}", disable=not progress_bar, unit="episode")
+        bar = tqdm(
+            total=n_episodes, desc=f"DAgger round {round_index}", disable=None if progress_bar else True, unit="episode"
+        )
         while len(finished) < n_episodes:
             labels = self.labels(obs, n_envs)
             policy_obs = self.normalize.normalize_obs(obs) if self.normalize is not None else obs

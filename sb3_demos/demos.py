@@ -38,6 +38,13 @@ FORMAT_VERSION = 1
 Observations = np.ndarray | dict[str, np.ndarray]
 
 
+def _umask() -> int:
+    """The process's umask (read by setting it and putting it back)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 def describe_space(space: spaces.Space) -> dict[str, Any]:
     """JSON description of a Box or Dict-of-Box space (enough to check compatibility).
 
@@ -220,17 +227,19 @@ class DemoDataset:
                 f"[{action_space.low.min()}, {action_space.high.max()}]: they must be the executed (clipped) actions"
             )
 
-    def check_env_id(self, env_id: str) -> None:
+    def check_env_id(self, env_id: str, source: Any = None) -> None:
         """Raise ``ValueError`` if the file was collected on another env id.
 
         Ids are compared without a ``module:`` prefix (``gymnasium_robotics:FetchReach-v4`` is
         ``FetchReach-v4``).
 
         :param env_id: the id of the env the demonstrations are used on
+        :param source: where the demonstrations come from (a path or ``minari:<id>``), named in the message
         """
         recorded = self.metadata.get("env_id")
         if recorded is not None and bare_env_id(recorded) != bare_env_id(env_id):
-            raise ValueError(f"these demonstrations were collected on {recorded!r}, not on {env_id!r}")
+            where = f"{source}: " if isinstance(source, (str, os.PathLike)) else ""
+            raise ValueError(f"{where}these demonstrations were collected on {recorded!r}, not on {env_id!r}")
 
     # -- statistics --------------------------------------------------------------------------
     def episode_returns(self) -> np.ndarray:
@@ -270,6 +279,7 @@ class DemoDataset:
         try:
             with os.fdopen(handle, "wb") as file:
                 np.savez_compressed(file, **arrays)  # type: ignore[arg-type]
+            os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes it private: follow the umask like any file
             os.replace(temporary, path)
         except BaseException:
             Path(temporary).unlink(missing_ok=True)
@@ -289,8 +299,11 @@ class DemoDataset:
         try:
             with np.load(path, allow_pickle=False) as data:
                 contents = {key: data[key] for key in data.files}
-        except ValueError as error:  # object arrays need pickle: not a file of ours
-            raise ValueError(f"{path} is not a valid demonstration file: {error}") from error
+        except ValueError:  # object arrays need pickle: never in a file of ours
+            raise ValueError(
+                f"{path} is not a demonstration file: it holds Python objects, which demonstration files never do "
+                "(make one with `sb3-demos collect` or `sb3-demos convert`)"
+            ) from None
         except (zipfile.BadZipFile, EOFError, OSError, KeyError, zlib.error) as error:  # truncated or corrupt
             raise ValueError(
                 f"{path} is truncated or corrupt ({type(error).__name__}: {error}); delete it and collect it again"

@@ -11,11 +11,10 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from filelock import FileLock
-
 from sb3_demos import minari_datasets
 from sb3_demos.collection import COLLECTION_DEFAULTS, collect_demos
 from sb3_demos.demos import DemoDataset
+from sb3_demos.locks import exclusive
 
 
 @dataclass
@@ -80,9 +79,9 @@ class DemoRecipe:
     def load_or_collect(self, progress_bar: bool = True) -> DemoDataset:
         """The cached file, checked against the recipe, or a new collection saved there.
 
-        A file lock (``<path>.lock``; for Minari, beside the dataset's folder) makes processes
-        that need the same recipe at once wait for the first one's collection instead of
-        collecting it twice; the file itself is written atomically.
+        A file lock (``<path>.lock``; for Minari, beside the dataset's folder; removed when done,
+        :mod:`sb3_demos.locks`) makes processes that need the same recipe at once wait for the
+        first one's collection instead of collecting it twice; the file itself is written atomically.
 
         :param progress_bar: show a progress bar while collecting
         :return: the dataset
@@ -94,7 +93,7 @@ class DemoRecipe:
         else:
             lock, present = Path(self.path), Path(self.path).exists
         lock.parent.mkdir(parents=True, exist_ok=True)
-        with FileLock(f"{lock}.lock"):
+        with exclusive(f"{lock}.lock"):
             if present():
                 dataset = load_demos(self.path)
                 self.check(dataset)

@@ -76,3 +76,26 @@ def test_two_processes_collecting_one_recipe_end_with_the_same_valid_file(tmp_pa
     assert digests == [on_disk, on_disk]
     # collected once: the second process waited on the lock, then loaded the first one's file
     assert sum(output.count("saved demonstrations") for output in outputs) == 1
+    assert sorted(p.name for p in path.parent.iterdir()) == ["shared.npz"]  # no lock file or temporary left
+
+
+def test_the_lock_excludes_and_leaves_no_file(tmp_path: Path) -> None:
+    import threading
+
+    from sb3_demos.locks import exclusive
+
+    lock, inside, overlaps = tmp_path / "x.npz.lock", [0], []
+
+    def hold() -> None:
+        for _ in range(50):
+            with exclusive(lock):
+                inside[0] += 1
+                overlaps.append(inside[0])
+                inside[0] -= 1
+
+    threads = [threading.Thread(target=hold) for _ in range(4)]  # flock locks per open file: threads exclude too
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert len(overlaps) == 200 and max(overlaps) == 1 and not lock.exists()

@@ -142,8 +142,21 @@ def test_load_rejects_foreign_files(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="missing"):
         DemoDataset.load(tmp_path / "other.npz")
     np.savez(tmp_path / "pickled.npz", actions=np.array([{"a": 1}], dtype=object))
-    with pytest.raises(ValueError, match="not a valid demonstration file"):
+    with pytest.raises(ValueError, match="is not a demonstration file: it holds Python objects") as error:
         DemoDataset.load(tmp_path / "pickled.npz")
+    assert "allow_pickle" not in str(error.value)  # no invitation to load a foreign file unsafely
+
+
+def test_saved_files_follow_the_umask(tmp_path: Path) -> None:
+    import os
+
+    dataset = collect_demos("ReacherPenaltySparse-v0", n_episodes=1, progress_bar=False, verbose=0)
+    previous = os.umask(0o027)
+    try:
+        mode = dataset.save(tmp_path / "a.npz").stat().st_mode & 0o777
+    finally:
+        os.umask(previous)
+    assert mode == 0o640  # 0o666 & ~umask, as for any file (mkstemp's 0o600 before)
 
 
 def test_recipe_collects_once_then_caches_and_checks(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
