@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 quickstart: $(STAMP)
-	$(PY) -m sb3_demos.quickstart
+	$(VENV)/bin/sb3-demos quickstart
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

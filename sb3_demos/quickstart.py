@@ -17,11 +17,10 @@ import sys
 import time
 from pathlib import Path
 
-import gymnasium as gym
-import numpy as np
-from stable_baselines3 import TD3
+from typing import Any
 
-import sb3_demos_envs
+import numpy as np
+
 from sb3_demos.hyperparams import get_path
 
 ENV_ID = "ReacherPenaltySparse-v0"
@@ -29,6 +28,10 @@ HYPERPARAMS = get_path("td3_ddpgfd")  # installed with the package
 
 
 def evaluate(predict, n_episodes: int) -> dict[str, float]:  # type: ignore[no-untyped-def]
+    import gymnasium as gym
+
+    import sb3_demos_envs  # noqa: F401
+
     env = gym.make(ENV_ID)
     successes, distances, returns, entries = [], [], [], []
     for episode in range(n_episodes):
@@ -71,7 +74,8 @@ def save_learning_curve(evaluations: Path, expert_return: float, path: Path) -> 
     plt.close(fig)
 
 
-def save_gif(model: TD3, path: Path) -> None:
+def save_gif(model: Any, path: Path) -> None:
+    import gymnasium as gym
     from PIL import Image
 
     env = gym.make(ENV_ID, render_mode="rgb_array")
@@ -84,12 +88,20 @@ def save_gif(model: TD3, path: Path) -> None:
     images[0].save(path, save_all=True, append_images=images[1:], duration=150, loop=0)
 
 
+class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    pass
+
+
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="sb3-demos quickstart",
+        description=__doc__,
+        formatter_class=_Formatter,
+    )
     parser.add_argument("--output", type=Path, default=Path("quickstart"), help="working folder (demos, logs, figures)")
-    parser.add_argument("--n-timesteps", type=int, default=3000)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--eval-episodes", type=int, default=20)
+    parser.add_argument("--n-timesteps", type=int, default=3000, help="env steps of training")
+    parser.add_argument("--seed", type=int, default=0, help="rl_zoo3's --seed")
+    parser.add_argument("--eval-episodes", type=int, default=20, help="episodes evaluating the trained policy and the expert")
     args = parser.parse_args(argv)
     out = args.output.resolve()
     out.mkdir(parents=True, exist_ok=True)
@@ -107,6 +119,11 @@ def main(argv: list[str] | None = None) -> None:
     run_dir = runs[-1]
 
     print(f"[2/3] evaluating the trained policy and the IK expert on {args.eval_episodes} episodes ...", flush=True)
+    import gymnasium as gym
+    from stable_baselines3 import TD3
+
+    import sb3_demos_envs
+
     model = TD3.load(run_dir / f"{ENV_ID}.zip")
     trained = evaluate(lambda o: model.predict(o, deterministic=True)[0], args.eval_episodes)
     expert = sb3_demos_envs.IKExpert(gym.make(ENV_ID))

@@ -33,8 +33,11 @@ knob's domain and knobs the entry cannot use are errors before any trial starts.
 
 from __future__ import annotations
 
+import contextlib
 import copy
+import io
 import math
+import sys
 import threading
 from dataclasses import dataclass
 from typing import Any
@@ -271,7 +274,9 @@ class DemoExperimentManager(ExperimentManager):
         self.wrapper_spec: list[Any] = []
 
     def read_hyperparameters(self) -> tuple[dict[str, Any], dict[str, Any]]:
-        hyperparams, saved = super().read_hyperparameters()
+        dump = io.StringIO()
+        with contextlib.redirect_stdout(dump):  # rl_zoo3 prints the entry: only once the knobs are known to be valid
+            hyperparams, saved = super().read_hyperparameters()
         in_yaml = hyperparams.pop("demo_search_space", None) or {}
         saved.pop("demo_search_space", None)
         if not isinstance(in_yaml, dict):
@@ -279,6 +284,7 @@ class DemoExperimentManager(ExperimentManager):
         overrides = {name: _from_yaml(name, value) for name, value in in_yaml.items()}
         overrides.update(self.knob_overrides)
         self.search_space = resolve_search_space(hyperparams, overrides)
+        sys.stdout.write(dump.getvalue())
         spec = hyperparams.get("env_wrapper")
         self.wrapper_spec = [] if spec is None else copy.deepcopy(spec if isinstance(spec, list) else [spec])
         return hyperparams, saved

@@ -12,32 +12,18 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import importlib
 import io
 import tempfile
-from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
 from gymnasium import spaces
 from stable_baselines3.common.base_class import BaseAlgorithm
 
+from sb3_demos.env_ids import import_env_packages
 from sb3_demos.hyperparams import get_path
 
-
-def import_env_packages(packages: Iterable[str] = (), env_id: str | None = None) -> None:
-    """Import the modules that register env ids, as rl_zoo3's ``--gym-packages`` does.
-
-    :param packages: module names (``gymnasium_robotics``, ``sb3_demos_envs``, ...)
-    :param env_id: an env id; this package's own ``ReacherPenalty*`` ids need no package named
-    """
-    for name in packages:
-        try:
-            importlib.import_module(name)
-        except ImportError as error:
-            raise ValueError(f"cannot import the env package {name!r} (--gym-packages): {error}") from error
-    if env_id is not None and env_id.split(":")[-1].startswith("ReacherPenalty"):
-        import sb3_demos_envs  # noqa: F401
+__all__ = ["default_conf_file", "import_env_packages", "make_zoo_model"]
 
 
 def default_conf_file(algo: str) -> Path | None:

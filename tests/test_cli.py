@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 from pathlib import Path
 from typing import Any
 
@@ -51,7 +52,8 @@ def test_collect_on_a_foreign_env_records_the_bare_id(tmp_path: Path, capsys: py
     with pytest.raises(ValueError, match="collected on 'ReacherPenaltySparse-v0', not on 'sb3_demos_envs:ReacherPenalty-v0'"):
         loaded.check_env_id("sb3_demos_envs:ReacherPenalty-v0")
     with pytest.raises(SystemExit) as error:
-        cli_main(["collect", "--env", "Pendulum-v1", "--gym-packages", "no_such_env_package", "--output", str(output)])
+        cli_main(["collect", "--env", "Pendulum-v1", "--gym-packages", "no_such_env_package",
+                  "--output", str(tmp_path / "other.npz")])  # fmt: skip
     assert error.value.code == 2 and "cannot import the env package 'no_such_env_package'" in capsys.readouterr().err
 
 
@@ -86,3 +88,60 @@ def test_algorithms_without_a_shipped_yaml_state_the_defaults(capsys: pytest.Cap
     assert model.n_steps == 5  # SB3's A2C default
     with pytest.raises(ValueError, match="unknown algorithm 'nope'"):
         make_zoo_model("nope", "Pendulum-v1")
+
+
+@pytest.mark.parametrize("arguments", [["--help"], ["--version"], ["collect", "--help"], ["bc", "--help"],
+                                       ["dagger", "--help"], ["tune", "--help"], ["quickstart", "--help"]])  # fmt: skip
+def test_help_imports_neither_torch_nor_sb3_nor_rl_zoo3(arguments: list[str]) -> None:
+    import subprocess
+    import sys
+
+    probe = (
+        "import sys\nfrom sb3_demos.cli import main\ntry:\n    main(sys.argv[1:])\nexcept SystemExit as exit:\n"
+        "    assert exit.code in (0, None), exit.code\n"
+        "print('heavy:' + ','.join(m for m in ('torch', 'stable_baselines3', 'rl_zoo3') if m in sys.modules))"
+    )
+    done = subprocess.run([sys.executable, "-c", probe, *arguments], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[-1] == "heavy:"
+    if arguments == ["--version"]:
+        import sb3_demos
+
+        assert done.stdout.splitlines()[0] == f"sb3-demos {sb3_demos.__version__}"
+    elif arguments[0] in ("collect", "bc"):
+        assert "(default: 200)" in done.stdout or "(default: 50)" in done.stdout  # defaults are shown
+        assert arguments[0] != "collect" or "'fetch'" in done.stdout
+
+
+def test_public_names_resolve_lazily_and_as_rl_zoo3_names_them() -> None:
+    from rl_zoo3.utils import get_class_by_name
+
+    import sb3_demos
+
+    assert sorted(sb3_demos.__all__) == sorted([*sb3_demos._PUBLIC, "__version__"])
+    for name in sb3_demos._PUBLIC:
+        value = getattr(sb3_demos, name)
+        assert getattr(importlib.import_module(sb3_demos._PUBLIC[name]), name) is value
+        if isinstance(value, type):
+            assert get_class_by_name(f"sb3_demos.{name}") is value
+    with pytest.raises(AttributeError, match="no attribute 'DemoBuffer'"):
+        _ = sb3_demos.DemoBuffer  # type: ignore[attr-defined]
+
+
+def test_env_kwargs_take_json_or_rl_zoo3_key_value_pairs(tmp_path: Path) -> None:
+    from sb3_demos.cli import build_parser
+
+    parser = build_parser()
+    common = ["collect", "--env", "ReacherPenaltySparse-v0", "--output", "x.npz", "--env-kwargs"]
+    assert parser.parse_args([*common, '{"n_substeps": 4, "target": null}']).env_kwargs == {"n_substeps": 4, "target": None}
+    parsed = parser.parse_args([*common, "n_substeps:4", "target:None", "link_lengths:(200, 140)", 'penalty_on:"arm"'])
+    assert parsed.env_kwargs == {"n_substeps": 4, "target": None, "link_lengths": (200, 140), "penalty_on": "arm"}
+    output = tmp_path / "small.npz"
+    cli_main(["collect", "--env", "ReacherPenaltySparse-v0", "--episodes", "1", "--output", str(output),
+              "--env-kwargs", "link_lengths:[200, 140]", "--no-progress-bar"])  # fmt: skip
+    assert DemoDataset.load(output).metadata["env_kwargs"] == {"link_lengths": [200, 140]}
+    with pytest.raises(SystemExit):
+        cli_main(["collect", "--env", "ReacherPenaltySparse-v0", "--episodes", "1", "--output", str(output)])  # exists
+    cli_main(["collect", "--env", "ReacherPenaltySparse-v0", "--episodes", "1", "--output", str(output), "--force",
+              "--no-progress-bar"])  # fmt: skip
+    assert DemoDataset.load(output).metadata["env_kwargs"] == {}

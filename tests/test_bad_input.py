@@ -1,0 +1,103 @@
+"""docs/bad_input.md's table through the real ``sb3-demos`` command: one line, exit 2, nothing left behind; Ctrl-C."""
+
+from __future__ import annotations
+
+import os
+import re
+import shlex
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sb3_demos.collection import collect_demos
+from sb3_demos.hyperparams import get_path
+
+REPO = Path(__file__).resolve().parents[1]
+SB3_DEMOS = [sys.executable, "-m", "sb3_demos.cli"]
+
+
+def table_rows() -> list[tuple[str, str]]:
+    rows = []
+    for line in (REPO / "docs" / "bad_input.md").read_text().splitlines():
+        match = re.fullmatch(r"\| `sb3-demos (.+)` \| (.+) \|", line)
+        if match:
+            rows.append((match.group(1), match.group(2).replace("\\|", "|")))
+    return rows
+
+
+ROWS = table_rows()
+
+
+@pytest.fixture(scope="module")
+def fixtures(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("bad_input_fixtures")
+    collect_demos("ReacherPenaltySparse-v0", n_episodes=2, progress_bar=False, verbose=0).save(folder / "sparse.npz")
+    np.savez(folder / "objects.npz", actions=np.array([{"a": 1}], dtype=object))
+    np.savez(folder / "plain.npz", values=np.zeros(3))
+    shutil.copy(get_path("td3_ddpgfd"), folder / "td3_ddpgfd.yml")
+    return folder
+
+
+def test_the_table_lists_every_kind_of_bad_input() -> None:
+    commands = {row[0].split()[0] for row in ROWS}
+    assert len(ROWS) >= 20 and {"collect", "bc", "dagger", "tune", "convert", "info"} <= commands
+
+
+@pytest.mark.parametrize(("arguments", "message"), ROWS, ids=[row[0][:60] for row in ROWS])
+def test_bad_input_gives_one_line(arguments: str, message: str, fixtures: Path, tmp_path: Path) -> None:
+    work = tmp_path / "work"
+    shutil.copytree(fixtures, work)
+    before = sorted(path.name for path in work.iterdir())
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    env.pop("SB3_DEMOS_DEBUG", None)
+    done = subprocess.run(
+        [*SB3_DEMOS, *shlex.split(arguments)], cwd=work, env=env, capture_output=True, text=True, timeout=120
+    )
+    command = arguments.split()[0]
+    assert "Traceback" not in done.stderr and done.returncode == 2, done.stderr[-3000:]
+    lines = done.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"sb3-demos {command}: error: "), done.stderr
+    assert message in lines[0], lines[0]
+    assert sorted(path.name for path in work.iterdir()) == before  # no file, folder, database or lock left
+
+
+def running_in_group(group: int) -> list[str]:
+    """Processes of a process group that are still running (zombies waiting for a parent that is gone excluded)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[2]) == group and fields[0] != "Z":
+            found.append(stat.parent.name)
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads /proc")
+@pytest.mark.parametrize("n_envs", [1, 2])
+def test_ctrl_c_exits_130_with_one_line_and_leaves_nothing(n_envs: int, tmp_path: Path) -> None:
+    output = tmp_path / "big.npz"
+    process = subprocess.Popen(
+        [*SB3_DEMOS, "collect", "--env", "ReacherPenaltySparse-v0", "--episodes", "1000000", "--n-envs", str(n_envs),
+         "--output", str(output)],
+        cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )  # fmt: skip
+    deadline = time.monotonic() + 60
+    while len(running_in_group(process.pid)) < (1 if n_envs == 1 else 3) and time.monotonic() < deadline:
+        time.sleep(0.2)  # until the workers run
+    time.sleep(3)
+    os.killpg(process.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole group
+    _, stderr = process.communicate(timeout=60)
+    # 130, or killed by SIGINT (-2), which a shell reports as 130 too: CPython re-raises SIGINT at exit when an
+    # interrupt hit an import that ran code through PyRun (torch's), even though the command caught it
+    assert process.returncode in (130, -signal.SIGINT) and stderr == "sb3-demos collect: interrupted\n", stderr[-3000:]
+    time.sleep(1)
+    assert running_in_group(process.pid) == []
+    assert list(tmp_path.iterdir()) == []  # no partial file, no temporary file, no lock
