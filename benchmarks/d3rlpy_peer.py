@@ -14,7 +14,9 @@ policy on 1000 held-out ones from reset seed 20 000) and the budget of 10 000 en
 Per run: 3000 offline gradient steps on the demonstrations (batch 640, as the TD3 YAMLs'
 batch), then ``fit_online`` for 10 000 env steps, one update per step, with the demonstrations
 kept in its replay buffer; d3rlpy's defaults otherwise (TD3+BC explores with ``NormalNoise``
-std 0.1, IQL samples its Gaussian policy). Wall seconds count training only (offline steps
+std 0.1, IQL samples its Gaussian policy). The ``*_known`` algorithms are the same with the
+settings known to work here (:data:`KNOWN_GOOD`: actor lr 1e-4, critic lr 1e-3, tau 0.01), so the
+peer is not judged at defaults only. Wall seconds count training only (offline steps
 included), not the evaluations. Results are cached per run under ``benchmarks/results/d3rlpy``
 (resumable) and read by ``beyond_ddpgfd.py``, which puts them in its table. Two invocations can
 share the work: a run is locked while it runs (``run.lock`` beside its result), and the other
@@ -39,7 +41,15 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent / "results" / "d3rlpy"
 REPO = Path(__file__).resolve().parents[1]
 ENV_ID = "ReacherPenaltyRandomSparse-v0"
-ALGOS = {"iql": "d3rlpy IQL", "td3_plus_bc": "d3rlpy TD3+BC"}
+ALGOS = {
+    "iql": "d3rlpy IQL",
+    "td3_plus_bc": "d3rlpy TD3+BC",
+    "iql_known": "d3rlpy IQL, known-good settings",
+    "td3_plus_bc_known": "d3rlpy TD3+BC, known-good settings",
+}
+#: the settings known to work for d3rlpy on this task (the issue's IQL probe: 0.97-1.0 on R1, seeds 1-3),
+#: which are also this project's pre-tuning TD3 settings; batch 640 is every cell's
+KNOWN_GOOD = {"actor_learning_rate": 1e-4, "critic_learning_rate": 1e-3, "tau": 0.01}
 N_OFFLINE, N_ONLINE, EVAL_EVERY, BATCH_SIZE = 3000, 10_000, 1000, 640
 FIXED_SEED, HELD_OUT_SEED, N_FIXED, N_HELD_OUT = 10_000, 20_000, 200, 1000
 VENV_PACKAGES = ("torch==2.13.0", "d3rlpy==2.8.1", "pymunk>=7,<8")
@@ -110,11 +120,12 @@ def worker(demo_file: str, algo_name: str, seed: int, output: str, n_fixed: int,
         terminals=data["terminated"].astype(np.float32),
         timeouts=data["truncated"].astype(np.float32),
     )
-    if algo_name == "iql":
-        algo = d3rlpy.algos.IQLConfig(batch_size=BATCH_SIZE).create(device="cpu:0")
+    settings = KNOWN_GOOD if algo_name.endswith("_known") else {}
+    if algo_name.startswith("iql"):
+        algo = d3rlpy.algos.IQLConfig(batch_size=BATCH_SIZE, **settings).create(device="cpu:0")
         explorer = None
     else:
-        algo = d3rlpy.algos.TD3PlusBCConfig(batch_size=BATCH_SIZE).create(device="cpu:0")
+        algo = d3rlpy.algos.TD3PlusBCConfig(batch_size=BATCH_SIZE, **settings).create(device="cpu:0")
         explorer = d3rlpy.algos.NormalNoise(mean=0.0, std=0.1)
     env = gym.make(ENV_ID)
     env.reset(seed=seed)
