@@ -228,7 +228,10 @@ def tune(args: argparse.Namespace) -> None:
     previous = signal.getsignal(signal.SIGINT)
 
     def on_interrupt(number: int, frame: Any) -> None:
+        import optuna
+
         interrupted.append(True)
+        optuna.logging.set_verbosity(optuna.logging.ERROR)  # no "Trial failed" traceback for an interrupt
         signal.default_int_handler(number, frame)
 
     in_main_thread = threading.current_thread() is threading.main_thread()
@@ -236,6 +239,9 @@ def tune(args: argparse.Namespace) -> None:
         signal.signal(signal.SIGINT, on_interrupt)
     try:
         manager.hyperparameters_optimization()  # rl_zoo3 stops the study on Ctrl-C and writes its report
+    except Exception:
+        if not interrupted:
+            raise  # its report fails when no trial completed: the interrupt is what the user did
     finally:
         if in_main_thread:
             signal.signal(signal.SIGINT, previous)

@@ -101,3 +101,21 @@ def test_ctrl_c_exits_130_with_one_line_and_leaves_nothing(n_envs: int, tmp_path
     time.sleep(1)
     assert running_in_group(process.pid) == []
     assert list(tmp_path.iterdir()) == []  # no partial file, no temporary file, no lock
+
+
+def test_ctrl_c_in_tune_exits_130_after_rl_zoo3_stops_the_study(tmp_path: Path) -> None:
+    shutil.copy(get_path("td3_ddpgfd"), tmp_path / "td3_ddpgfd.yml")
+    process = subprocess.Popen(
+        [*SB3_DEMOS, "tune", "--algo", "td3", "--env", "ReacherPenaltySparse-v0", "--conf-file", "td3_ddpgfd.yml",
+         "-n", "1000000", "--n-trials", "1", "--log-folder", "logs"],
+        cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )  # fmt: skip
+    deadline = time.monotonic() + 120
+    while not list((tmp_path / "demos").glob("*.npz")) and time.monotonic() < deadline:
+        time.sleep(0.5)  # the trial has collected its demonstrations: it is training
+    time.sleep(3)
+    os.killpg(process.pid, signal.SIGINT)
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode in (130, -signal.SIGINT), stderr[-3000:]
+    assert "Traceback" not in stderr and stderr.splitlines()[-1] == "sb3-demos tune: interrupted", stderr[-3000:]
+    assert "Number of finished trials" in stdout  # rl_zoo3 stopped the study and reported
