@@ -1,4 +1,4 @@
-# DDPG with a DDPGfD-style demonstration buffer (sb3_demos.buffers.DemoReplayBuffer): the
+# DDPG with a DDPGfD-style demonstration buffer (sb3_demos.DemoReplayBuffer): the
 # demonstrations stay in the buffer for the whole run and every batch draws `demo_ratio` of its
 # samples from them (the report's DDPGfD, without prioritised replay). The DDPG settings are
 # those of hyperparams/ddpg.yml. Demonstrations: the IK expert of this package, 1000 episodes
@@ -18,9 +18,9 @@ ReacherPenaltySparse-v0: &ddpg-ddpgfd
   noise_type: "normal"
   noise_std: 0.0667
   policy_kwargs: "dict(net_arch=[256, 256])"
-  replay_buffer_class: "get_class_by_name('sb3_demos.buffers.DemoReplayBuffer')"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   callback:
-    - sb3_demos.callbacks.DemoBufferCallback
+    - sb3_demos.DemoBufferCallback
   replay_buffer_kwargs:
     demo_ratio: 0.5
     demos:

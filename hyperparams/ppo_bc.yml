@@ -1,5 +1,5 @@
 # PPO initialised by behaviour cloning, with the report's noise base (sigma = sigma_0 +
-# sigma_learned, sb3_demos.policies.NoiseBaseActorCriticPolicy) and value pre-heating: the policy
+# sigma_learned, sb3_demos.NoiseBaseActorCriticPolicy) and value pre-heating: the policy
 # head is cloned from 1000 IK demonstrations when training starts, then frozen for the first 600
 # env steps (the rollouts ending by then) while the value head learns. PPO settings: rollouts of
 # 600 steps (the pre-heating length), 10 epochs of minibatches of 150, gamma 0.99, log_std_init
@@ -8,7 +8,7 @@
 
 ReacherPenaltySparse-v0: &ppo-bc
   n_timesteps: 3000
-  policy: "sb3_demos.policies.NoiseBaseActorCriticPolicy"
+  policy: "sb3_demos.NoiseBaseActorCriticPolicy"
   n_steps: 600
   batch_size: 150
   n_epochs: 10
@@ -18,20 +18,20 @@ ReacherPenaltySparse-v0: &ppo-bc
   clip_range: 0.2
   policy_kwargs: "dict(noise_base=0.05, log_std_init=-2.0, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
   callback:
-    - sb3_demos.bc.BCCallback:
+    - sb3_demos.BCCallback:
         demos: &sparse-demos
           path: demos/ReacherPenaltySparse-v0_ik_1000.npz
           env_id: ReacherPenaltySparse-v0
           <<: &ik-1000 {expert: ik, n_episodes: 1000, noise_std: 0.1, seed: 0}
         <<: &bc-fit {n_epochs: 50, batch_size: 512, patience: 5, progress_bar: false}
     - &preheat
-      sb3_demos.preheat.PreheatCallback:
+      sb3_demos.PreheatCallback:
         n_steps: 600
 
 ReacherPenalty-v0:
   <<: *ppo-bc
   callback:
-    - sb3_demos.bc.BCCallback:
+    - sb3_demos.BCCallback:
         demos: &dense-demos
           path: demos/ReacherPenalty-v0_ik_1000.npz
           env_id: ReacherPenalty-v0
@@ -43,7 +43,7 @@ ReacherPenaltyRandomSparse-v0:
   <<: *ppo-bc
   n_timesteps: 20000
   callback:
-    - sb3_demos.bc.BCCallback:
+    - sb3_demos.BCCallback:
         demos: &random-sparse-demos
           path: demos/ReacherPenaltyRandomSparse-v0_ik_1000.npz
           env_id: ReacherPenaltyRandomSparse-v0
@@ -55,7 +55,7 @@ ReacherPenaltyRandom-v0:
   <<: *ppo-bc
   n_timesteps: 20000
   callback:
-    - sb3_demos.bc.BCCallback:
+    - sb3_demos.BCCallback:
         demos: &random-dense-demos
           path: demos/ReacherPenaltyRandom-v0_ik_1000.npz
           env_id: ReacherPenaltyRandom-v0

@@ -1,13 +1,13 @@
 # SAC initialised by behaviour cloning ("policy replacement") with critic pre-heating, the
 # report's recipe: the actor is cloned from 1000 IK demonstrations (noise std 0.1) when training
-# starts (sb3_demos.bc.BCCallback), then stays frozen for 600 env steps while the critic learns
-# from data the cloned actor collects with its exploration noise (sb3_demos.preheat.PreheatCallback),
+# starts (sb3_demos.BCCallback), then stays frozen for 600 env steps while the critic learns
+# from data the cloned actor collects with its exploration noise (sb3_demos.PreheatCallback),
 # then both train, the actor with its own learning rate 1e-4 against the critic's 1e-3 (the report's
-# DDPG setting; sb3_demos.learning_rates.ActorLearningRateCallback). Settings otherwise as hyperparams/sac.yml; departures:
+# DDPG setting; sb3_demos.ActorLearningRateCallback). Settings otherwise as hyperparams/sac.yml; departures:
 # - learning_starts 0: before learning_starts SB3 acts uniformly at random, which would replace
 #   the cloned actor (the pre-heating callback refuses to run otherwise);
 # - a behaviour-cloning term in the actor loss on demonstration batches, weighted by |Q| / 0.5
-#   (TD3+BC; sb3_demos.bc.BCRegularizerCallback), and the actor's learning rate warmed up from 0
+#   (TD3+BC; sb3_demos.BCRegularizerCallback), and the actor's learning rate warmed up from 0
 #   at step 600 to 1e-4 at step 1600: without them the cloned actor collapses right after
 #   pre-heating (docs/benchmarks.md), as the prototype found too. TD3+BC's own weight (2.5)
 #   still let it collapse on 3 of 3 pilot seeds, a larger BC weight without warm-up on 1 of 3
@@ -29,28 +29,28 @@ ReacherPenaltySparse-v0: &sac-bc
   ent_coef: "auto"
   policy_kwargs: "dict(net_arch=[256, 256])"
   callback:
-    - sb3_demos.bc.BCCallback:
+    - sb3_demos.BCCallback:
         demos: &sparse-demos
           path: demos/ReacherPenaltySparse-v0_ik_1000.npz
           env_id: ReacherPenaltySparse-v0
           <<: &ik-1000 {expert: ik, n_episodes: 1000, noise_std: 0.1, seed: 0}
         <<: &bc-fit {n_epochs: 50, batch_size: 512, patience: 5, progress_bar: false}
     - &preheat
-      sb3_demos.preheat.PreheatCallback:
+      sb3_demos.PreheatCallback:
         n_steps: 600
     - &actor-lr
-      sb3_demos.learning_rates.ActorLearningRateCallback:
+      sb3_demos.ActorLearningRateCallback:
         learning_rate: !!float 1e-4
         warmup_steps: 1000
         warmup_start: 600
-    - sb3_demos.bc.BCRegularizerCallback:
+    - sb3_demos.BCRegularizerCallback:
         alpha: 0.5
         demos: *sparse-demos
 
 ReacherPenalty-v0:
   <<: *sac-bc
   callback:
-    - sb3_demos.bc.BCCallback:
+    - sb3_demos.BCCallback:
         demos: &dense-demos
           path: demos/ReacherPenalty-v0_ik_1000.npz
           env_id: ReacherPenalty-v0
@@ -58,7 +58,7 @@ ReacherPenalty-v0:
         <<: *bc-fit
     - *preheat
     - *actor-lr
-    - sb3_demos.bc.BCRegularizerCallback:
+    - sb3_demos.BCRegularizerCallback:
         alpha: 0.5
         demos: *dense-demos
 
@@ -66,7 +66,7 @@ ReacherPenaltyRandomSparse-v0:
   <<: *sac-bc
   n_timesteps: 20000
   callback:
-    - sb3_demos.bc.BCCallback:
+    - sb3_demos.BCCallback:
         demos: &random-sparse-demos
           path: demos/ReacherPenaltyRandomSparse-v0_ik_1000.npz
           env_id: ReacherPenaltyRandomSparse-v0
@@ -74,7 +74,7 @@ ReacherPenaltyRandomSparse-v0:
         <<: *bc-fit
     - *preheat
     - *actor-lr
-    - sb3_demos.bc.BCRegularizerCallback:
+    - sb3_demos.BCRegularizerCallback:
         alpha: 0.5
         demos: *random-sparse-demos
 
@@ -82,7 +82,7 @@ ReacherPenaltyRandom-v0:
   <<: *sac-bc
   n_timesteps: 20000
   callback:
-    - sb3_demos.bc.BCCallback:
+    - sb3_demos.BCCallback:
         demos: &random-dense-demos
           path: demos/ReacherPenaltyRandom-v0_ik_1000.npz
           env_id: ReacherPenaltyRandom-v0
@@ -90,6 +90,6 @@ ReacherPenaltyRandom-v0:
         <<: *bc-fit
     - *preheat
     - *actor-lr
-    - sb3_demos.bc.BCRegularizerCallback:
+    - sb3_demos.BCRegularizerCallback:
         alpha: 0.5
         demos: *random-dense-demos

@@ -8,7 +8,7 @@
 
 ReacherPenaltySparse-v0: &sac-residual-bc
   n_timesteps: 10000
-  policy: "sb3_demos.policies.ResidualSACPolicy"
+  policy: "sb3_demos.ResidualSACPolicy"
   learning_rate: !!float 1e-3
   buffer_size: 100000
   batch_size: 640
@@ -20,18 +20,18 @@ ReacherPenaltySparse-v0: &sac-residual-bc
   ent_coef: "auto"
   policy_kwargs: "dict(net_arch=[256, 256])"
   env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
+    - sb3_demos.ResidualActionWrapper:
         base: models/bc_td3_ReacherPenaltySparse-v0_50.zip
         residual_scale: 0.2
   callback:
-    - sb3_demos.preheat.PreheatCallback:
+    - sb3_demos.PreheatCallback:
         n_steps: 600
         noise_scale: 1.0
 
 ReacherPenalty-v0:
   <<: *sac-residual-bc
   env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
+    - sb3_demos.ResidualActionWrapper:
         base: models/bc_td3_ReacherPenalty-v0_50.zip
         residual_scale: 0.2
 
@@ -39,7 +39,7 @@ ReacherPenaltyRandomSparse-v0:
   <<: *sac-residual-bc
   n_timesteps: 20000
   env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
+    - sb3_demos.ResidualActionWrapper:
         base: models/bc_td3_ReacherPenaltyRandomSparse-v0_50.zip
         residual_scale: 0.2
 
@@ -47,6 +47,6 @@ ReacherPenaltyRandom-v0:
   <<: *sac-residual-bc
   n_timesteps: 20000
   env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
+    - sb3_demos.ResidualActionWrapper:
         base: models/bc_td3_ReacherPenaltyRandom-v0_50.zip
         residual_scale: 0.2

@@ -1,8 +1,8 @@
 # SAC with RLPD's ingredients (Ball et al., 2023, "Efficient Online RL with Offline Data"; RLPD is
-# SAC-based): symmetric sampling (sb3_demos.buffers.DemoReplayBuffer, half of every batch from
+# SAC-based): symmetric sampling (sb3_demos.DemoReplayBuffer, half of every batch from
 # 1000 IK demonstrations, noise std 0.1), LayerNorm in every Q-network, an ensemble of 10 critics
 # whose TD target is the minimum over a random 2 of them and whose actor loss takes the ensemble's
-# mean Q (sb3_demos.critics.RLPDSACPolicy), and an update-to-data ratio of 2 (gradient_steps).
+# mean Q (sb3_demos.RLPDSACPolicy), and an update-to-data ratio of 2 (gradient_steps).
 # Departures from RLPD: UTD 2 instead of 20 and batch 256 (RLPD's) instead of hyperparams/sac.yml's
 # 640, so a 10 000-step run fits these 2 CPU cores (as hyperparams/td3_rlpd.yml); SAC's own
 # entropy tuning (ent_coef "auto"). Settings otherwise as hyperparams/sac_ddpgfd.yml.
@@ -10,7 +10,7 @@
 
 ReacherPenaltySparse-v0: &sac-rlpd
   n_timesteps: 3000
-  policy: "sb3_demos.critics.RLPDSACPolicy"
+  policy: "sb3_demos.RLPDSACPolicy"
   learning_rate: !!float 1e-3
   buffer_size: 100000
   batch_size: 256
@@ -21,7 +21,7 @@ ReacherPenaltySparse-v0: &sac-rlpd
   gradient_steps: 2
   ent_coef: "auto"
   policy_kwargs: "dict(net_arch=[256, 256], n_critics=10, critic_layer_norm=True, n_target_critics=2, actor_q_mean=True)"
-  replay_buffer_class: "get_class_by_name('sb3_demos.buffers.DemoReplayBuffer')"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.5
     demos:
@@ -29,7 +29,7 @@ ReacherPenaltySparse-v0: &sac-rlpd
       env_id: ReacherPenaltySparse-v0
       <<: &ik-1000 {expert: ik, n_episodes: 1000, noise_std: 0.1, seed: 0}
   callback:
-    - sb3_demos.callbacks.DemoBufferCallback
+    - sb3_demos.DemoBufferCallback
 
 ReacherPenaltyRandomSparse-v0:
   <<: *sac-rlpd

@@ -1,4 +1,4 @@
-# TD3 with a DDPGfD-style demonstration buffer (sb3_demos.buffers.DemoReplayBuffer): the
+# TD3 with a DDPGfD-style demonstration buffer (sb3_demos.DemoReplayBuffer): the
 # demonstrations stay in the buffer for the whole run and every batch draws `demo_ratio` of its
 # samples from them (the report's DDPGfD, without prioritised replay). The TD3 settings are
 # those of hyperparams/td3.yml; departures from the report, besides those listed there:
@@ -20,7 +20,7 @@ ReacherPenaltySparse-v0: &td3-ddpgfd
   noise_type: "normal"
   noise_std: 0.0667
   policy_kwargs: "dict(net_arch=[256, 256])"
-  replay_buffer_class: "get_class_by_name('sb3_demos.buffers.DemoReplayBuffer')"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.5
     demos:
@@ -31,7 +31,7 @@ ReacherPenaltySparse-v0: &td3-ddpgfd
       noise_std: 0.1
       seed: 0
   callback:
-    - sb3_demos.callbacks.DemoBufferCallback
+    - sb3_demos.DemoBufferCallback
 
 ReacherPenalty-v0:
   <<: *td3-ddpgfd

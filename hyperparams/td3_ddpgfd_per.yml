@@ -1,8 +1,8 @@
-# TD3 with DDPGfD's prioritised replay (Vecerik et al., 2017; sb3_demos.priorities): demonstrations
+# TD3 with DDPGfD's prioritised replay (Vecerik et al., 2017; sb3_demos.buffers.priorities): demonstrations
 # and the agent's transitions form one pool sampled in proportion to priority ** alpha, with
 # priority |TD error| + 1e-3, plus 0.1 for demonstrations (demo_ratio: null: the demonstrations'
 # share of a batch follows their priorities and is logged as train/demo_ratio). alpha 0.6 (PER's);
-# no importance-sampling weights (SB3's losses take none; see sb3_demos.priorities). Settings
+# no importance-sampling weights (SB3's losses take none; see sb3_demos.buffers.priorities). Settings
 # otherwise as hyperparams/td3_ddpgfd.yml (same 1000 IK demonstrations, noise std 0.1).
 # DemoBufferCallback hands the buffer the model whose TD errors set the priorities. Not yet
 # measured against the other methods.
@@ -23,7 +23,7 @@ ReacherPenaltySparse-v0: &td3-per
   noise_type: "normal"
   noise_std: 0.0667
   policy_kwargs: "dict(net_arch=[256, 256])"
-  replay_buffer_class: "get_class_by_name('sb3_demos.buffers.DemoReplayBuffer')"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: null
     prioritized: true
@@ -35,7 +35,7 @@ ReacherPenaltySparse-v0: &td3-per
       env_id: ReacherPenaltySparse-v0
       <<: &ik-1000 {expert: ik, n_episodes: 1000, noise_std: 0.1, seed: 0}
   callback:
-    - sb3_demos.callbacks.DemoBufferCallback
+    - sb3_demos.DemoBufferCallback
 
 ReacherPenaltyRandomSparse-v0:
   <<: *td3-per

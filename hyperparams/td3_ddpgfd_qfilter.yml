@@ -1,6 +1,6 @@
 # TD3 + the DDPGfD demo buffer (hyperparams/td3_ddpgfd.yml, unchanged) + Nair et al.'s (2018) BC
 # term in the actor loss with the Q-filter: the term counts only on demonstrations the critic
-# rates above the actor's own action (sb3_demos.bc.BCRegularizerCallback, q_filter: true,
+# rates above the actor's own action (sb3_demos.BCRegularizerCallback, q_filter: true,
 # TD3+BC's weight alpha 2.5; logs train/q_filter_kept). The same 1000 IK demonstrations feed both.
 # Not yet measured against the other methods on these ids (on FetchPush-v4: docs/benchmarks.md).
 # On ReacherPenaltyRandomSparse-v0 these are td3_ddpgfd.yml's settings from before its tuning
@@ -20,7 +20,7 @@ ReacherPenaltySparse-v0: &td3-qfilter
   noise_type: "normal"
   noise_std: 0.0667
   policy_kwargs: "dict(net_arch=[256, 256])"
-  replay_buffer_class: "get_class_by_name('sb3_demos.buffers.DemoReplayBuffer')"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.5
     demos: &sparse-demos
@@ -28,8 +28,8 @@ ReacherPenaltySparse-v0: &td3-qfilter
       env_id: ReacherPenaltySparse-v0
       <<: &ik-1000 {expert: ik, n_episodes: 1000, noise_std: 0.1, seed: 0}
   callback:
-    - sb3_demos.callbacks.DemoBufferCallback
-    - sb3_demos.bc.BCRegularizerCallback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.BCRegularizerCallback:
         demos: *sparse-demos
         alpha: 2.5
         q_filter: true
@@ -44,8 +44,8 @@ ReacherPenaltyRandomSparse-v0:
       env_id: ReacherPenaltyRandomSparse-v0
       <<: *ik-1000
   callback:
-    - sb3_demos.callbacks.DemoBufferCallback
-    - sb3_demos.bc.BCRegularizerCallback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.BCRegularizerCallback:
         demos: *random-sparse-demos
         alpha: 2.5
         q_filter: true

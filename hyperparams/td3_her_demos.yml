@@ -1,4 +1,4 @@
-# TD3 + HER + demonstrations (Nair et al., 2018): sb3_demos.her_buffers.DemoHerReplayBuffer is SB3's HerReplayBuffer for the
+# TD3 + HER + demonstrations (Nair et al., 2018): sb3_demos.DemoHerReplayBuffer is SB3's HerReplayBuffer for the
 # agent's episodes plus demonstration episodes kept for the whole run, a quarter of every batch
 # (Nair et al. sample 128 of 1024). Demonstrations: 100 episodes of the scripted Fetch expert
 # (`expert: fetch`, action noise 0.1) or of the IK expert on ReacherPenaltyGoal-v0, collected on
@@ -10,7 +10,7 @@
 # 0.1; the vanilla run is hyperparams/td3_her.yml with the same settings.
 # FetchPush-v4: the settings of its hyperparams/td3_her.yml entry (rl_zoo3's TQC settings made to
 # fit 2 CPU cores, same for the vanilla run), plus the demo buffer and Nair et al.'s BC term with
-# the Q-filter on the same demonstrations (sb3_demos.bc.BCRegularizerCallback, q_filter: true),
+# the Q-filter on the same demonstrations (sb3_demos.BCRegularizerCallback, q_filter: true),
 # 500 demonstrations instead of 100: with 100 the runs peaked at 0.85-0.95 by 50 000 steps, with
 # 500 they learn faster (docs/benchmarks.md, "Goal-conditioned manipulation", with the ablations
 # of 100 demos and of BC initialisation + pre-heating).
@@ -28,7 +28,7 @@ FetchReach-v4: &td3-her-demos-fetch
   noise_type: "normal"
   noise_std: 0.1
   policy_kwargs: "dict(net_arch=[64, 64])"
-  replay_buffer_class: "get_class_by_name('sb3_demos.her_buffers.DemoHerReplayBuffer')"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoHerReplayBuffer')"
   replay_buffer_kwargs:
     goal_selection_strategy: future
     n_sampled_goal: 4
@@ -42,7 +42,7 @@ FetchReach-v4: &td3-her-demos-fetch
       noise_std: 0.1
       seed: 0
   callback:
-    - sb3_demos.callbacks.DemoBufferCallback
+    - sb3_demos.DemoBufferCallback
 
 FetchPush-v4:
   <<: *td3-her-demos-fetch
@@ -62,8 +62,8 @@ FetchPush-v4:
       noise_std: 0.1
       seed: 0
   callback:
-    - sb3_demos.callbacks.DemoBufferCallback
-    - sb3_demos.bc.BCRegularizerCallback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.BCRegularizerCallback:
         demos: *push-demos
         alpha: 2.5
         q_filter: true
@@ -86,8 +86,8 @@ FetchPickAndPlace-v4:
       noise_std: 0.1
       seed: 0
   callback:
-    - sb3_demos.callbacks.DemoBufferCallback
-    - sb3_demos.bc.BCRegularizerCallback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.BCRegularizerCallback:
         demos: *pick-demos
         alpha: 2.5
         q_filter: true
@@ -106,7 +106,7 @@ ReacherPenaltyGoal-v0:
   noise_type: "normal"
   noise_std: 0.0667
   policy_kwargs: "dict(net_arch=[256, 256])"
-  replay_buffer_class: "get_class_by_name('sb3_demos.her_buffers.DemoHerReplayBuffer')"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoHerReplayBuffer')"
   replay_buffer_kwargs:
     goal_selection_strategy: future
     n_sampled_goal: 4
@@ -120,4 +120,4 @@ ReacherPenaltyGoal-v0:
       noise_std: 0.1
       seed: 0
   callback:
-    - sb3_demos.callbacks.DemoBufferCallback
+    - sb3_demos.DemoBufferCallback

@@ -1,6 +1,6 @@
-# Residual TD3 on top of the IK expert (sb3_demos.wrappers.ResidualActionWrapper): the
+# Residual TD3 on top of the IK expert (sb3_demos.ResidualActionWrapper): the
 # executed action is clip(ik(obs) + 0.2 * a_res); the agent learns a_res (SB3's buffer stores it).
-# The actor's output layer starts at zero (sb3_demos.policies.ResidualTD3Policy), so the first
+# The actor's output layer starts at zero (sb3_demos.ResidualTD3Policy), so the first
 # policy is the expert exactly. The report's recipe: critic pre-heating for 600 steps with the
 # exploration noise x5 (0.0667 * 5 in residual units = 2 degrees of correction), actor frozen.
 # Settings otherwise as hyperparams/td3.yml; learning_starts 0 so that the base, not SB3's
@@ -8,7 +8,7 @@
 
 ReacherPenaltySparse-v0: &td3-residual
   n_timesteps: 10000
-  policy: "sb3_demos.policies.ResidualTD3Policy"
+  policy: "sb3_demos.ResidualTD3Policy"
   learning_rate: !!float 1e-3
   buffer_size: 100000
   batch_size: 640
@@ -21,11 +21,11 @@ ReacherPenaltySparse-v0: &td3-residual
   noise_std: 0.0667
   policy_kwargs: "dict(net_arch=[256, 256])"
   env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
+    - sb3_demos.ResidualActionWrapper:
         base: ik
         residual_scale: 0.2
   callback:
-    - sb3_demos.preheat.PreheatCallback:
+    - sb3_demos.PreheatCallback:
         n_steps: 600
         noise_scale: 5.0
 

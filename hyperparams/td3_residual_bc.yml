@@ -24,7 +24,7 @@
 
 ReacherPenaltySparse-v0: &td3-residual-bc
   n_timesteps: 10000
-  policy: "sb3_demos.policies.ResidualTD3Policy"
+  policy: "sb3_demos.ResidualTD3Policy"
   learning_rate: !!float 1e-3
   buffer_size: 100000
   batch_size: 640
@@ -37,11 +37,11 @@ ReacherPenaltySparse-v0: &td3-residual-bc
   noise_std: 0.0667
   policy_kwargs: "dict(net_arch=[256, 256])"
   env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
+    - sb3_demos.ResidualActionWrapper:
         base: models/bc_td3_ReacherPenaltySparse-v0_50.zip
         residual_scale: 0.2
   callback:
-    - sb3_demos.preheat.PreheatCallback:
+    - sb3_demos.PreheatCallback:
         n_steps: 600
         noise_scale: 5.0
 
@@ -50,7 +50,7 @@ ReacherPenalty-v0:
   target_policy_noise: 0.05
   target_noise_clip: 0.1
   env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
+    - sb3_demos.ResidualActionWrapper:
         base: models/bc_td3_ReacherPenalty-v0_50.zip
         residual_scale: 0.2
 
@@ -79,11 +79,11 @@ ReacherPenaltyRandomSparse-v0:
   gradient_steps: 9
   noise_std: 0.222
   env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
+    - sb3_demos.ResidualActionWrapper:
         base: models/bc_td3_ReacherPenaltyRandomSparse-v0_50.zip
         residual_scale: 0.8098882408115389
   callback:
-    - sb3_demos.preheat.PreheatCallback:
+    - sb3_demos.PreheatCallback:
         n_steps: 340
         noise_scale: 2.1667637668202384
 
@@ -93,6 +93,6 @@ ReacherPenaltyRandom-v0:
   target_noise_clip: 0.1
   n_timesteps: 20000
   env_wrapper:
-    - sb3_demos.wrappers.ResidualActionWrapper:
+    - sb3_demos.ResidualActionWrapper:
         base: models/bc_td3_ReacherPenaltyRandom-v0_50.zip
         residual_scale: 0.2

@@ -1,9 +1,9 @@
 # TQC (sb3-contrib) + HER + demonstrations (Nair et al., 2018): the settings of
-# hyperparams/tqc_her.yml, entry by entry, with sb3_demos.her_buffers.DemoHerReplayBuffer (a quarter
+# hyperparams/tqc_her.yml, entry by entry, with sb3_demos.DemoHerReplayBuffer (a quarter
 # of every batch from 100 episodes (500 on FetchPush-v4) of the scripted Fetch expert, or of the IK expert on
 # ReacherPenaltyGoal-v0, action noise 0.1, collected on the first run and cached under demos/,
 # relabelled with future goals of their own episode) and, on FetchPush-v4 and FetchPickAndPlace-v4,
-# Nair et al.'s BC term with the Q-filter (sb3_demos.bc.BCRegularizerCallback, q_filter: true; TQC's
+# Nair et al.'s BC term with the Q-filter (sb3_demos.BCRegularizerCallback, q_filter: true; TQC's
 # deterministic action and the mean of its first critic's quantiles for Q), as
 # hyperparams/td3_her_demos.yml does for TD3. Not yet measured on the Fetch tasks (the TD3 entries
 # are: docs/benchmarks.md).
@@ -17,7 +17,7 @@ ReacherPenaltyGoal-v0:
   tau: 0.01
   learning_starts: 200
   policy_kwargs: "dict(net_arch=[256, 256], n_critics=2)"
-  replay_buffer_class: "get_class_by_name('sb3_demos.her_buffers.DemoHerReplayBuffer')"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoHerReplayBuffer')"
   replay_buffer_kwargs:
     goal_selection_strategy: future
     n_sampled_goal: 4
@@ -28,7 +28,7 @@ ReacherPenaltyGoal-v0:
       env_id: ReacherPenaltyGoal-v0
       <<: &demo-recipe {expert: ik, n_episodes: 100, noise_std: 0.1, seed: 0}
   callback:
-    - sb3_demos.callbacks.DemoBufferCallback
+    - sb3_demos.DemoBufferCallback
 
 FetchReach-v4: &tqc-her-demos-fetch
   n_timesteps: !!float 20000
@@ -41,7 +41,7 @@ FetchReach-v4: &tqc-her-demos-fetch
   learning_starts: 1000
   normalize: true
   policy_kwargs: "dict(net_arch=[64, 64], n_critics=1)"
-  replay_buffer_class: "get_class_by_name('sb3_demos.her_buffers.DemoHerReplayBuffer')"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoHerReplayBuffer')"
   replay_buffer_kwargs:
     goal_selection_strategy: future
     n_sampled_goal: 4
@@ -52,7 +52,7 @@ FetchReach-v4: &tqc-her-demos-fetch
       env_id: FetchReach-v4
       <<: &fetch-recipe {expert: fetch, n_episodes: 100, noise_std: 0.1, seed: 0}
   callback:
-    - sb3_demos.callbacks.DemoBufferCallback
+    - sb3_demos.DemoBufferCallback
 
 FetchPush-v4:
   <<: *tqc-her-demos-fetch
@@ -70,8 +70,8 @@ FetchPush-v4:
       <<: *fetch-recipe
       n_episodes: 500
   callback:
-    - sb3_demos.callbacks.DemoBufferCallback
-    - sb3_demos.bc.BCRegularizerCallback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.BCRegularizerCallback:
         demos: *push-demos
         alpha: 2.5
         q_filter: true
@@ -91,8 +91,8 @@ FetchPickAndPlace-v4:
       env_id: FetchPickAndPlace-v4
       <<: *fetch-recipe
   callback:
-    - sb3_demos.callbacks.DemoBufferCallback
-    - sb3_demos.bc.BCRegularizerCallback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.BCRegularizerCallback:
         demos: *pick-demos
         alpha: 2.5
         q_filter: true

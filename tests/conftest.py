@@ -30,7 +30,7 @@ def shipped_demos(tmp_path_factory: pytest.TempPathFactory) -> Path:
     import yaml
     from filelock import FileLock
 
-    from sb3_demos.recipes import DemoRecipe
+    from sb3_demos.data.recipes import DemoRecipe
 
     root = tmp_path_factory.getbasetemp().parent / "shipped_demos"
     root.mkdir(exist_ok=True)

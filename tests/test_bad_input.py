@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sb3_demos.collection import collect_demos
+from sb3_demos.data.collection import collect_demos
 from sb3_demos.hyperparams import get_path
 
 REPO = Path(__file__).resolve().parents[1]

@@ -12,13 +12,13 @@ from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 import sb3_demos_envs  # noqa: F401
-from sb3_demos.actor_critic import actor_parameters, critic_parameters
-from sb3_demos.bc import BCCallback, behaviour_clone
-from sb3_demos.collection import collect_demos
-from sb3_demos.demos import DemoDataset
-from sb3_demos.learning_rates import ActorLearningRateCallback
-from sb3_demos.policies import NoiseBaseActorCriticPolicy
-from sb3_demos.preheat import PreheatCallback
+from sb3_demos.methods.actor_critic import actor_parameters, critic_parameters
+from sb3_demos.methods.bc import BCCallback, behaviour_clone
+from sb3_demos.data.collection import collect_demos
+from sb3_demos.data.demos import DemoDataset
+from sb3_demos.methods.learning_rates import ActorLearningRateCallback
+from sb3_demos.policies.noise_base import NoiseBaseActorCriticPolicy
+from sb3_demos.methods.preheat import PreheatCallback
 
 ENV_ID = "ReacherPenaltySparse-v0"
 SMALL = {"net_arch": [64, 64]}
@@ -266,7 +266,7 @@ def test_bc_errors_name_the_problem(demos: DemoDataset, monkeypatch: pytest.Monk
         behaviour_clone(model, demos, progress_bar=False)
     monkeypatch.undo()
     assert all(th.equal(a, b) for a, b in zip(before, actor_parameters(model), strict=True))
-    from sb3_demos.collection import collect_demos as collect
+    from sb3_demos.data.collection import collect_demos as collect
 
     goal = collect("ReacherPenaltyGoal-v0", n_episodes=1, progress_bar=False, verbose=0)
     with pytest.raises(ValueError, match="Dict observations, the env has Box"):

@@ -12,9 +12,9 @@ from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 import sb3_demos_envs  # noqa: F401
-from sb3_demos.buffers import DemoReplayBuffer
-from sb3_demos.callbacks import DemoBufferCallback
-from sb3_demos.demos import DemoDataset
+from sb3_demos.buffers.demo_buffer import DemoReplayBuffer
+from sb3_demos.buffers.callbacks import DemoBufferCallback
+from sb3_demos.data.demos import DemoDataset
 
 OBS_SPACE = spaces.Box(-10, 10, (2,), np.float32)
 ACT_SPACE = spaces.Box(-2, 2, (1,), np.float32)
@@ -218,7 +218,7 @@ def test_missing_file_only_matters_when_data_is_needed(tmp_path: Path) -> None:
 
 
 def _demo_model(tmp_path: Path, algo: type = TD3) -> TD3:
-    from sb3_demos.collection import collect_demos
+    from sb3_demos.data.collection import collect_demos
 
     path = collect_demos("ReacherPenaltySparse-v0", n_episodes=3, noise_std=0.1, progress_bar=False, verbose=0).save(
         tmp_path / "demos.npz"
@@ -277,7 +277,7 @@ def test_callback_logs_ratio_and_checks_env_id(tmp_path: Path) -> None:
 
 
 def test_callback_refuses_algorithm_n_steps_or_gamma_the_buffer_ignores(tmp_path: Path) -> None:
-    from sb3_demos.collection import collect_demos
+    from sb3_demos.data.collection import collect_demos
 
     path = collect_demos("ReacherPenaltySparse-v0", n_episodes=1, progress_bar=False, verbose=0).save(tmp_path / "d.npz")
     env = gym.make("ReacherPenaltySparse-v0")

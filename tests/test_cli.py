@@ -11,10 +11,10 @@ import pytest
 from stable_baselines3 import TD3
 
 from sb3_demos.cli import main as cli_main
-from sb3_demos.collection import collect_demos
-from sb3_demos.demos import DemoDataset
+from sb3_demos.data.collection import collect_demos
+from sb3_demos.data.demos import DemoDataset
 from sb3_demos.hyperparams import get_path
-from sb3_demos.zoo import make_zoo_model
+from sb3_demos.cli.zoo import make_zoo_model
 
 
 class PendulumExpert:

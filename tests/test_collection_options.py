@@ -9,10 +9,10 @@ import pytest
 
 import sb3_demos_envs  # noqa: F401
 from sb3_demos.cli import main as cli_main
-from sb3_demos.collection import collect_demos
-from sb3_demos.demos import DemoDataset
-from sb3_demos.info import describe
-from sb3_demos.recipes import load_demos
+from sb3_demos.data.collection import collect_demos
+from sb3_demos.data.demos import DemoDataset
+from sb3_demos.data.info import describe
+from sb3_demos.data.recipes import load_demos
 
 ENV_ID = "ReacherPenaltyRandomSparse-v0"
 SLOW = {"max_cartesian_step": 20}  # the IK expert too slow for far targets: succeeds on ~44%

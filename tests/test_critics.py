@@ -11,7 +11,7 @@ from stable_baselines3 import SAC, TD3
 from torch import nn
 
 import sb3_demos_envs  # noqa: F401
-from sb3_demos.critics import RLPDSACPolicy, RLPDTD3Policy
+from sb3_demos.policies.critics import RLPDSACPolicy, RLPDTD3Policy
 
 ENV_ID = "ReacherPenaltyRandomSparse-v0"
 KWARGS = {"net_arch": [32, 32], "n_critics": 5, "critic_layer_norm": True, "n_target_critics": 2}

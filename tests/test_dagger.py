@@ -12,17 +12,17 @@ from stable_baselines3 import PPO, TD3
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 import sb3_demos_envs
-from sb3_demos.collection import collect_demos
-from sb3_demos.dagger import dagger
-from sb3_demos.demos import DemoDataset
-from sb3_demos.wrappers import ResidualActionWrapper
+from sb3_demos.data.collection import collect_demos
+from sb3_demos.methods.dagger import dagger
+from sb3_demos.data.demos import DemoDataset
+from sb3_demos.policies.residual_wrapper import ResidualActionWrapper
 
 ENV_ID = "ReacherPenaltyRandomSparse-v0"
 FAST_BC = {"n_epochs": 2}
 
 
 def round_seed(seed: int, round_index: int) -> int:
-    """The reset seed of a round's rollouts (``sb3_demos.dagger``)."""
+    """The reset seed of a round's rollouts (``sb3_demos.methods.dagger``)."""
     return seed + 1_000_003 * round_index
 
 

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sb3_demos.collection import collect_demos
-from sb3_demos.demos import DemoDataset
+from sb3_demos.data.collection import collect_demos
+from sb3_demos.data.demos import DemoDataset
 
 
 @pytest.fixture(scope="module")
@@ -54,7 +54,7 @@ def test_save_is_atomic(small_demos: DemoDataset, tmp_path: Path, monkeypatch: p
 COLLECT = textwrap.dedent(
     """
     import hashlib, sys
-    from sb3_demos.recipes import DemoRecipe
+    from sb3_demos.data.recipes import DemoRecipe
 
     recipe = DemoRecipe(path=sys.argv[1], env_id="ReacherPenaltySparse-v0", n_episodes=40, noise_std=0.1)
     dataset = recipe.load_or_collect(progress_bar=False)
@@ -82,7 +82,7 @@ def test_two_processes_collecting_one_recipe_end_with_the_same_valid_file(tmp_pa
 def test_the_lock_excludes_and_leaves_no_file(tmp_path: Path) -> None:
     import threading
 
-    from sb3_demos.locks import exclusive
+    from sb3_demos.data.locks import exclusive
 
     lock, inside, overlaps = tmp_path / "x.npz.lock", [0], []
 

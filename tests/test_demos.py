@@ -11,10 +11,10 @@ from stable_baselines3 import TD3
 
 import sb3_demos_envs
 from sb3_demos.cli import main as cli_main
-from sb3_demos.collection import collect_demos
-from sb3_demos.recipes import DemoRecipe, load_demos
-from sb3_demos.demos import DemoDataset
-from sb3_demos.experts import ModelExpert, load_expert
+from sb3_demos.data.collection import collect_demos
+from sb3_demos.data.recipes import DemoRecipe, load_demos
+from sb3_demos.data.demos import DemoDataset
+from sb3_demos.data.experts import ModelExpert, load_expert
 
 
 @pytest.fixture(scope="module")
@@ -234,7 +234,7 @@ def test_cli_collect(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None
 def test_model_experts_load_without_the_buffer_they_trained_with(tmp_path: Path) -> None:
     from stable_baselines3 import HerReplayBuffer
 
-    from sb3_demos.buffers import DemoReplayBuffer
+    from sb3_demos.buffers.demo_buffer import DemoReplayBuffer
 
     # HER's buffer needs an env to load; the expert only acts, so it must not need one
     goal_env = gym.make("ReacherPenaltyGoal-v0")

@@ -12,12 +12,12 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecNormalize
 
 import sb3_demos_envs  # noqa: F401
-from sb3_demos.actor_critic import actor_parameters, critic_parameters, deterministic_actions, q_value
-from sb3_demos.bc import BCRegularizerCallback, behaviour_clone
-from sb3_demos.collection import collect_demos
-from sb3_demos.demos import DemoDataset
-from sb3_demos.learning_rates import ActorLearningRateCallback
-from sb3_demos.preheat import PreheatCallback
+from sb3_demos.methods.actor_critic import actor_parameters, critic_parameters, deterministic_actions, q_value
+from sb3_demos.methods.bc import BCRegularizerCallback, behaviour_clone
+from sb3_demos.data.collection import collect_demos
+from sb3_demos.data.demos import DemoDataset
+from sb3_demos.methods.learning_rates import ActorLearningRateCallback
+from sb3_demos.methods.preheat import PreheatCallback
 
 ENV_ID = "ReacherPenaltyGoal-v0"
 ALGOS = [TD3, SAC, TQC]

@@ -12,10 +12,10 @@ from stable_baselines3 import HerReplayBuffer, TD3
 from stable_baselines3.common.env_util import make_vec_env
 
 import sb3_demos_envs  # noqa: F401
-from sb3_demos.callbacks import DemoBufferCallback
-from sb3_demos.collection import collect_demos
-from sb3_demos.demos import DemoDataset
-from sb3_demos.her_buffers import DemoHerReplayBuffer
+from sb3_demos.buffers.callbacks import DemoBufferCallback
+from sb3_demos.data.collection import collect_demos
+from sb3_demos.data.demos import DemoDataset
+from sb3_demos.buffers.her_buffer import DemoHerReplayBuffer
 
 ENV_ID = "ReacherPenaltyGoal-v0"
 

@@ -14,9 +14,9 @@ from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 import sb3_demos_envs  # noqa: F401
-from sb3_demos.collection import collect_demos
-from sb3_demos.demos import DemoDataset
-from sb3_demos.ibrl import IBRLCallback, IBRLTD3Policy
+from sb3_demos.data.collection import collect_demos
+from sb3_demos.data.demos import DemoDataset
+from sb3_demos.methods.ibrl import IBRLCallback, IBRLTD3Policy
 
 ENV_ID = "ReacherPenaltyRandomSparse-v0"
 
@@ -128,7 +128,7 @@ def test_errors_name_the_problem(demos: DemoDataset, tmp_path: Path) -> None:
     with pytest.raises(ValueError, match=r"behaviour-cloning arguments \['n_epochs'\] given with `il_policy`"):
         IBRLCallback(il_policy="x.zip", n_epochs=3)
     plain = TD3("MlpPolicy", gym.make(ENV_ID), seed=0)
-    with pytest.raises(TypeError, match=r"needs policy: sb3_demos\.ibrl\.IBRLTD3Policy"):
+    with pytest.raises(TypeError, match=r"needs policy: sb3_demos\.IBRLTD3Policy"):
         plain.learn(1, callback=IBRLCallback(demos=demos))
     small = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=0, policy_kwargs={"net_arch": [8]})
     small.save(tmp_path / "small.zip")
@@ -195,7 +195,7 @@ def test_il_policy_keeps_the_statistics_it_was_cloned_with(demos: DemoDataset, t
 
 
 def test_il_policy_from_a_model_uses_that_models_normalisation(demos: DemoDataset, tmp_path: Path) -> None:
-    from sb3_demos.experts import ModelExpert
+    from sb3_demos.data.experts import ModelExpert
 
     teacher_env = VecNormalize(DummyVecEnv([lambda: gym.make(ENV_ID)]), norm_reward=False)
     teacher = TD3("MlpPolicy", teacher_env, seed=0, learning_starts=100, policy_kwargs={"net_arch": [32, 32]})

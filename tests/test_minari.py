@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 
 import sb3_demos_envs  # noqa: F401
-from sb3_demos import minari_datasets
-from sb3_demos.buffers import DemoReplayBuffer
-from sb3_demos.collection import collect_demos
-from sb3_demos.demos import DemoDataset
-from sb3_demos.recipes import DemoRecipe, load_demos, save_demos
+from sb3_demos.data import minari_datasets
+from sb3_demos.buffers.demo_buffer import DemoReplayBuffer
+from sb3_demos.data.collection import collect_demos
+from sb3_demos.data.demos import DemoDataset
+from sb3_demos.data.recipes import DemoRecipe, load_demos, save_demos
 
 minari = pytest.importorskip("minari")
 from minari.data_collector import EpisodeBuffer  # noqa: E402
@@ -191,8 +191,8 @@ def test_her_demo_buffer_and_bc_take_a_minari_dataset() -> None:
     from stable_baselines3 import TD3
     from stable_baselines3.common.env_util import make_vec_env
 
-    from sb3_demos.bc import behaviour_clone
-    from sb3_demos.her_buffers import DemoHerReplayBuffer
+    from sb3_demos.methods.bc import behaviour_clone
+    from sb3_demos.buffers.her_buffer import DemoHerReplayBuffer
 
     env_id = "ReacherPenaltyGoal-v0"
     dataset = collect_demos(env_id, n_episodes=3, noise_std=0.1, progress_bar=False, verbose=0)

@@ -11,11 +11,11 @@ import torch as th
 from stable_baselines3 import TD3
 
 import sb3_demos_envs  # noqa: F401
-from sb3_demos.buffers import DemoReplayBuffer
-from sb3_demos.callbacks import DemoBufferCallback
-from sb3_demos.collection import collect_demos
-from sb3_demos.demos import DemoDataset
-from sb3_demos.priorities import Priorities, td_errors
+from sb3_demos.buffers.demo_buffer import DemoReplayBuffer
+from sb3_demos.buffers.callbacks import DemoBufferCallback
+from sb3_demos.data.collection import collect_demos
+from sb3_demos.data.demos import DemoDataset
+from sb3_demos.buffers.priorities import Priorities, td_errors
 
 ENV_ID = "ReacherPenaltyRandomSparse-v0"
 

@@ -12,8 +12,8 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-from sb3_demos.policies import ResidualActorCriticPolicy, ResidualSACPolicy, ResidualTD3Policy
-from sb3_demos.wrappers import ResidualActionWrapper
+from sb3_demos.policies.residual import ResidualActorCriticPolicy, ResidualSACPolicy, ResidualTD3Policy
+from sb3_demos.policies.residual_wrapper import ResidualActionWrapper
 from sb3_demos_envs import IKExpert
 
 ENV_ID = "ReacherPenaltyRandomSparse-v0"
@@ -125,11 +125,11 @@ def test_bad_inputs() -> None:
 def test_demos_on_a_residual_env_become_residual_actions(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     from stable_baselines3.common.env_util import make_vec_env
 
-    from sb3_demos.bc import BCRegularizerCallback, behaviour_clone
-    from sb3_demos.buffers import DemoReplayBuffer
-    from sb3_demos.callbacks import DemoBufferCallback
-    from sb3_demos.collection import collect_demos
-    from sb3_demos.wrappers import demos_for_env
+    from sb3_demos.methods.bc import BCRegularizerCallback, behaviour_clone
+    from sb3_demos.buffers.demo_buffer import DemoReplayBuffer
+    from sb3_demos.buffers.callbacks import DemoBufferCallback
+    from sb3_demos.data.collection import collect_demos
+    from sb3_demos.policies.residual_wrapper import demos_for_env
 
     dataset = collect_demos(ENV_ID, n_episodes=3, noise_std=0.3, seed=0, progress_bar=False, verbose=0)
     path = dataset.save(tmp_path / "demos.npz")

@@ -11,16 +11,16 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.env_util import make_vec_env
 
 import sb3_demos_envs  # noqa: F401
-from sb3_demos.collection import collect_demos
-from sb3_demos.her_buffers import DemoHerReplayBuffer
-from sb3_demos.policies import (
+from sb3_demos.data.collection import collect_demos
+from sb3_demos.buffers.her_buffer import DemoHerReplayBuffer
+from sb3_demos.policies.residual import (
     ResidualMultiInputActorCriticPolicy,
     ResidualMultiInputSACPolicy,
     ResidualMultiInputTD3Policy,
     ResidualMultiInputTQCPolicy,
     ResidualTQCPolicy,
 )
-from sb3_demos.wrappers import ResidualActionWrapper, demos_for_env
+from sb3_demos.policies.residual_wrapper import ResidualActionWrapper, demos_for_env
 from sb3_demos_envs import IKExpert
 
 GOAL_ID = "ReacherPenaltyGoal-v0"

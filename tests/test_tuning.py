@@ -20,7 +20,7 @@ import yaml
 
 import sb3_demos_envs  # noqa: F401  (registers the ids)
 
-from sb3_demos.tuning import DemoExperimentManager, applicable_knobs, apply_knobs, parse_knob, resolve_search_space
+from sb3_demos.cli.tuning import DemoExperimentManager, applicable_knobs, apply_knobs, parse_knob, resolve_search_space
 
 REPO = Path(__file__).resolve().parents[1]
 ENV_ID = "ReacherPenaltySparse-v0"
@@ -76,10 +76,10 @@ def test_apply_knobs_edits_the_trial_copies() -> None:
     assert values == {"demo_ratio": 0.3, "bc_alpha": 2.0, "bc_q_filter": False}
     assert hyperparams["replay_buffer_kwargs"]["demo_ratio"] == 0.3
     assert qfilter["replay_buffer_kwargs"]["demo_ratio"] == 0.5  # the entry itself is untouched
-    bc_term = callbacks[1]["sb3_demos.bc.BCRegularizerCallback"]
+    bc_term = callbacks[1]["sb3_demos.BCRegularizerCallback"]
     assert bc_term["alpha"] == 2.0 and bc_term["q_filter"] is False and bc_term["demos"] == qfilter["callback"][1][
-        "sb3_demos.bc.BCRegularizerCallback"]["demos"]  # fmt: skip
-    assert callbacks[0] == "sb3_demos.callbacks.DemoBufferCallback"
+        "sb3_demos.BCRegularizerCallback"]["demos"]  # fmt: skip
+    assert callbacks[0] == "sb3_demos.DemoBufferCallback"
 
 
 def test_residual_scale_rebuilds_the_wrapper() -> None:
@@ -91,7 +91,7 @@ def test_residual_scale_rebuilds_the_wrapper() -> None:
     space = resolve_search_space(residual, {"preheat_steps": "off", "preheat_noise_scale": "off"})
     wrappers = list(residual["env_wrapper"])
     values = apply_knobs(optuna.trial.FixedTrial({"residual_scale": 0.35}), space, {}, [], wrappers)
-    assert values == {"residual_scale": 0.35} and residual["env_wrapper"][0]["sb3_demos.wrappers.ResidualActionWrapper"][
+    assert values == {"residual_scale": 0.35} and residual["env_wrapper"][0]["sb3_demos.ResidualActionWrapper"][
         "residual_scale"] == 0.2  # fmt: skip
     wrapped = get_wrapper_class({"env_wrapper": wrappers})(gym.make(ENV_ID))
     assert wrapped.residual_scale == 0.35 and wrapped.base_spec == "ik"
@@ -171,7 +171,7 @@ def test_two_workers_share_an_sqlite_study(seeded_cwd: Path) -> None:
 
 
 def test_parse_fixed_param() -> None:
-    from sb3_demos.tuning import parse_fixed_param
+    from sb3_demos.cli.tuning import parse_fixed_param
 
     assert parse_fixed_param("train_freq=4") == ("train_freq", 4)
     assert parse_fixed_param("one_minus_gamma=0.1") == ("one_minus_gamma", 0.1)
@@ -247,7 +247,7 @@ def test_stock_rl_zoo3_optimize_still_works(seeded_cwd: Path) -> None:
 
 
 def _check(url: str, results: Any) -> None:
-    from sb3_demos.tuning import check_storage
+    from sb3_demos.cli.tuning import check_storage
 
     try:
         check_storage(url)
@@ -292,7 +292,7 @@ def test_parallel_trials_each_see_their_own_settings(tmp_path: Path, monkeypatch
 
     def parent_objective(self: DemoExperimentManager, trial: optuna.Trial) -> float:
         def read() -> tuple[float, float]:
-            bc_term = self.specified_callbacks[1]["sb3_demos.bc.BCRegularizerCallback"]
+            bc_term = self.specified_callbacks[1]["sb3_demos.BCRegularizerCallback"]
             return self._hyperparams["replay_buffer_kwargs"]["demo_ratio"], bc_term["alpha"]
 
         before = read()

@@ -58,7 +58,7 @@ def test_installed_wheel_runs_quickstart_and_bc_from_an_empty_directory(wheel_ve
     shipped = run_in(wheel_venv, [str(wheel_venv / "sb3-demos"), "hyperparams", "td3_ddpgfd"], tmp_path).stdout.strip()
     assert shipped.startswith(str(wheel_venv.parent)) and Path(shipped).is_file()
 
-    quickstart = [python, "-m", "sb3_demos.quickstart", "--output", "qs", "--n-timesteps", "300", "--eval-episodes", "2"]
+    quickstart = [python, "-m", "sb3_demos.cli.quickstart", "--output", "qs", "--n-timesteps", "300", "--eval-episodes", "2"]
     result = run_in(wheel_venv, quickstart, tmp_path)
     assert "TD3 + demo buffer  success" in result.stdout and "IK expert          success 100.0%" in result.stdout
     assert Image.open(tmp_path / "qs" / "learning_curve.png").size[0] > 300

@@ -16,7 +16,7 @@ from stable_baselines3 import DDPG, PPO, SAC, TD3
 from test_zoo_integration import continue_with_rl_zoo3, run
 
 import sb3_demos_envs  # noqa: F401
-from sb3_demos.policies import NoiseBaseActorCriticPolicy
+from sb3_demos.policies.noise_base import NoiseBaseActorCriticPolicy
 
 pytestmark = pytest.mark.integration
 ENV_ID = "ReacherPenaltySparse-v0"

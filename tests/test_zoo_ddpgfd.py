@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 from test_zoo_integration import run
 
-from sb3_demos.buffers import DemoReplayBuffer
-from sb3_demos.demos import DemoDataset
+from sb3_demos.buffers.demo_buffer import DemoReplayBuffer
+from sb3_demos.data.demos import DemoDataset
 
 pytestmark = pytest.mark.integration
 ENV_ID = "ReacherPenaltySparse-v0"

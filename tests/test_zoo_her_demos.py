@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from test_zoo_integration import run
 
-from sb3_demos.demos import DemoDataset
-from sb3_demos.her_buffers import DemoHerReplayBuffer
+from sb3_demos.data.demos import DemoDataset
+from sb3_demos.buffers.her_buffer import DemoHerReplayBuffer
 
 pytest.importorskip("gymnasium_robotics")
 pytestmark = pytest.mark.integration

@@ -90,7 +90,7 @@ def test_td3_train_enjoy_and_record_video(repo: Path, tmp_path: Path) -> None:
     run(
         [
             "-m",
-            "sb3_demos.record_video",
+            "sb3_demos.cli.record_video",
             "--algo",
             "td3",
             "--env",

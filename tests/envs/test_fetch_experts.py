@@ -63,7 +63,7 @@ def test_predict_protocol_batched_equals_one_by_one(env_id: str) -> None:
 
 
 def test_resolution_and_bad_input() -> None:
-    from sb3_demos.experts import load_expert
+    from sb3_demos.data.experts import load_expert
 
     assert type(load_expert("fetch", gym.make("FetchPush-v4"))).__name__ == "FetchPushExpert"
     assert type(make_fetch_expert("gymnasium_robotics:FetchPickAndPlace-v4")).__name__ == "FetchPickAndPlaceExpert"
@@ -86,7 +86,7 @@ def test_collect_fetch_demos_from_the_cli(tmp_path: object) -> None:
     from pathlib import Path
 
     from sb3_demos.cli import main as cli_main
-    from sb3_demos.demos import DemoDataset
+    from sb3_demos.data.demos import DemoDataset
 
     output = Path(str(tmp_path)) / "push.npz"
     cli_main(["collect", "--env", "FetchPush-v4", "--gym-packages", "gymnasium_robotics", "--expert", "fetch",

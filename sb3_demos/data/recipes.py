@@ -11,10 +11,10 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from sb3_demos import minari_datasets
-from sb3_demos.collection import COLLECTION_DEFAULTS, collect_demos
-from sb3_demos.demos import DemoDataset
-from sb3_demos.locks import exclusive
+from sb3_demos.data import minari_datasets
+from sb3_demos.data.collection import COLLECTION_DEFAULTS, collect_demos
+from sb3_demos.data.demos import DemoDataset
+from sb3_demos.data.locks import exclusive
 
 
 @dataclass
@@ -24,13 +24,13 @@ class DemoRecipe:
     :param path: where the file is (or will be) stored, relative to the working directory, or
         ``minari:<dataset_id>`` for a local Minari dataset
     :param env_id: env the demonstrations come from
-    :param expert: expert specification (see :func:`sb3_demos.experts.load_expert`)
+    :param expert: expert specification (see :func:`sb3_demos.load_expert`)
     :param n_episodes: number of episodes
     :param noise_std: action noise std, normalised units
     :param seed: collection seed
     :param env_kwargs: keyword arguments for ``gym.make``
     :param expert_kwargs: keyword arguments of the expert's class, e.g. ``{"max_cartesian_step": 20}``
-    :param only_successful: keep only the episodes that end in success (see :func:`~sb3_demos.collection.collect_demos`)
+    :param only_successful: keep only the episodes that end in success (see :func:`~sb3_demos.collect_demos`)
     :param n_envs: number of collection processes (part of the key: it changes the episodes' seeds)
     """
 
@@ -80,7 +80,7 @@ class DemoRecipe:
         """The cached file, checked against the recipe, or a new collection saved there.
 
         A file lock (``<path>.lock``; for Minari, beside the dataset's folder; removed when done,
-        :mod:`sb3_demos.locks`) makes processes that need the same recipe at once wait for the
+        :mod:`sb3_demos.data.locks`) makes processes that need the same recipe at once wait for the
         first one's collection instead of collecting it twice; the file itself is written atomically.
 
         :param progress_bar: show a progress bar while collecting
@@ -109,7 +109,7 @@ def load_demos(spec: str | Path | dict[str, Any] | DemoDataset) -> DemoDataset:
     """A dataset from a path, ``minari:<dataset_id>``, a recipe mapping (collected and cached if missing), or a dataset.
 
     :param spec: a ``.npz`` path, ``"minari:<dataset_id>"``, a :class:`DemoRecipe` mapping or a
-        :class:`~sb3_demos.demos.DemoDataset`
+        :class:`~sb3_demos.DemoDataset`
     :return: the dataset
     """
     if isinstance(spec, DemoDataset):

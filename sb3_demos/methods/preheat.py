@@ -11,7 +11,7 @@ from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckA
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from torch.utils.hooks import RemovableHandle
 
-from sb3_demos.actor_critic import actor_optimizer, actor_parameters, drop_gradients_before_step
+from sb3_demos.methods.actor_critic import actor_optimizer, actor_parameters, drop_gradients_before_step
 
 
 def _noises(noise: object) -> list[NormalActionNoise | OrnsteinUhlenbeckActionNoise]:
@@ -31,7 +31,7 @@ class PreheatCallback(BaseCallback):
     coefficient is frozen the same way; for ``PPO``/``A2C`` the policy head is frozen and the value
     head trains. The data come from the initialised actor with its exploration noise multiplied
     by ``noise_scale`` (TD3/DDPG ``action_noise``; the ``noise_base`` of
-    :class:`sb3_demos.policies.NoiseBaseActorCriticPolicy`). Off-policy models must have
+    :class:`sb3_demos.NoiseBaseActorCriticPolicy`). Off-policy models must have
     ``learning_starts: 0``: before ``learning_starts`` SB3 acts uniformly at random, which would
     replace the initialised actor (a ``ValueError`` says so).
 

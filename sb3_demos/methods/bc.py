@@ -13,7 +13,7 @@ What is fitted, per algorithm:
 * ``PPO`` / ``A2C``: MSE between the Gaussian mean (the deterministic action) and the
   demonstration action (in env units, or scaled if the policy squashes its output); the
   state-independent ``log_std`` is not fitted, for the same reason (and the noise-base policy
-  of :mod:`sb3_demos.policies` sets its floor explicitly).
+  of :mod:`sb3_demos.policies.residual` sets its floor explicitly).
 
 Observations are normalised exactly as the RL actor sees them: when the model's env is a
 ``VecNormalize``, its statistics are (optionally) initialised from the demonstrations first and
@@ -35,10 +35,10 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from tqdm.auto import tqdm
 
-from sb3_demos.actor_critic import actor_optimizer, actor_parameters, deterministic_actions, is_off_policy, q_value
-from sb3_demos.recipes import load_demos
-from sb3_demos.demos import DemoDataset, Observations
-from sb3_demos.wrappers import demos_for_env
+from sb3_demos.methods.actor_critic import actor_optimizer, actor_parameters, deterministic_actions, is_off_policy, q_value
+from sb3_demos.data.recipes import load_demos
+from sb3_demos.data.demos import DemoDataset, Observations
+from sb3_demos.policies.residual_wrapper import demos_for_env
 
 
 @dataclass
@@ -238,7 +238,7 @@ def behaviour_clone(
 class BCCallback(BaseCallback):
     """Run :func:`behaviour_clone` on the model when training starts (an rl_zoo3 ``callback:``).
 
-    Put it before :class:`sb3_demos.preheat.PreheatCallback` in the list. With
+    Put it before :class:`sb3_demos.PreheatCallback` in the list. With
     ``rl_zoo3.train -i`` (continuing a run) remove it from the YAML: SB3 resets the step counter
     there, so the callback cannot tell a continued run from a new one and would clone again.
 

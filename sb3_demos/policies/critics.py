@@ -22,7 +22,7 @@ target) get every member as before.
 
 The rest of RLPD is configuration: symmetric sampling is the demo buffer with ``demo_ratio: 0.5``
 and the update-to-data ratio is ``gradient_steps`` (see ``hyperparams/td3_rlpd.yml``).
-In a YAML: ``policy: "sb3_demos.critics.RLPDTD3Policy"`` (or ``RLPDSACPolicy`` with ``--algo sac``) with
+In a YAML: ``policy: "sb3_demos.RLPDTD3Policy"`` (or ``RLPDSACPolicy`` with ``--algo sac``) with
 ``policy_kwargs: "dict(n_critics=10, critic_layer_norm=True, n_target_critics=2)"``.
 """
 

@@ -20,7 +20,7 @@ from typing import Any
 from gymnasium import spaces
 from stable_baselines3.common.base_class import BaseAlgorithm
 
-from sb3_demos.env_ids import import_env_packages
+from sb3_demos.cli.env_ids import import_env_packages
 from sb3_demos.hyperparams import get_path
 
 __all__ = ["default_conf_file", "import_env_packages", "make_zoo_model"]

@@ -7,7 +7,7 @@ import math
 from stable_baselines3.common.callbacks import BaseCallback
 from torch.utils.hooks import RemovableHandle
 
-from sb3_demos.actor_critic import actor_optimizer, is_off_policy
+from sb3_demos.methods.actor_critic import actor_optimizer, is_off_policy
 
 
 class ActorLearningRateCallback(BaseCallback):

@@ -1,5 +1,7 @@
 """The ``sb3-demos`` command: its arguments, checked before any work, and one line for every error.
 
+::
+
     sb3-demos quickstart                                        # the main job (what `make quickstart` runs)
     sb3-demos collect --env ReacherPenaltySparse-v0 --expert ik --episodes 1000 \\
         --noise-std 0.1 --seed 0 --output demos/reacher_sparse_1000.npz [--n-envs 2] [--only-successful]
@@ -15,15 +17,15 @@
 
 ``bc`` builds the model ``rl_zoo3.train`` would build from an rl_zoo3 hyperparameter file (this
 package's ``{algo}.yml`` by default, the entry of ``--env``; SB3's defaults where there is no
-entry, said in one line; see :mod:`sb3_demos.zoo`), clones its actor and saves a normal SB3
+entry, said in one line; see :mod:`sb3_demos.cli.zoo`), clones its actor and saves a normal SB3
 model file, which ``python -m rl_zoo3.train -i bc_td3.zip`` continues from; ``dagger`` builds
-the same model and trains its actor with DAgger (:mod:`sb3_demos.dagger`). Wherever a file of
+the same model and trains its actor with DAgger (:mod:`sb3_demos.methods.dagger`). Wherever a file of
 demonstrations is read or written, ``minari:<dataset_id>`` names a local Minari dataset
-(:mod:`sb3_demos.minari_datasets`). ``--gym-packages`` imports the modules that register other
+(:mod:`sb3_demos.data.minari_datasets`). ``--gym-packages`` imports the modules that register other
 envs' ids, as in rl_zoo3.
 
 This module imports neither torch nor Stable-Baselines3 nor rl_zoo3 (``--help`` answers at once);
-the commands (:mod:`sb3_demos.commands`) import them when they run. Bad input (an unknown env id
+the commands (:mod:`sb3_demos.cli.commands`) import them when they run. Bad input (an unknown env id
 or keyword, a missing or foreign demonstration file, an existing destination, a value out of
 range) ends in one line ``sb3-demos <command>: error: ...`` with exit code 2, before any model is
 built; Ctrl-C ends in ``sb3-demos <command>: interrupted`` with exit code 130, leaving no partial
@@ -218,7 +220,7 @@ def _add_tune(commands: Any) -> None:
     tune.add_argument("--eval-episodes", type=_int_at_least(1), default=5, help="episodes per evaluation")
     tune.add_argument("--storage", default=None, help="sqlite:///study.db, postgresql://..., or a journal file *.log")
     tune.add_argument("--study-name", default=None, help="needed with --storage: workers sharing it share the trials")
-    tune.add_argument("--knob", nargs="*", default=[], help="name=value | name=low:high | name=off (sb3_demos.tuning)")
+    tune.add_argument("--knob", nargs="*", default=[], help="name=value | name=low:high | name=off (sb3_demos.cli.tuning)")
     tune.add_argument(
         "--fix", nargs="*", default=[], help="name=value: an rl_zoo3 sampler parameter held fixed (e.g. one_minus_gamma=0.1)"
     )
@@ -260,7 +262,7 @@ def main(argv: list[str] | None = None) -> None:
         args = argparse.Namespace(command="quickstart", arguments=arguments[1:])
     else:
         args = parser.parse_args(arguments)
-    from sb3_demos import commands
+    from sb3_demos.cli import commands
 
     try:
         getattr(commands, args.command)(args)

@@ -34,7 +34,7 @@ import torch as th
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 
-from sb3_demos.actor_critic import deterministic_actions
+from sb3_demos.methods.actor_critic import deterministic_actions
 
 
 def check_priority_settings(alpha: Any, eps: Any, eps_demo: Any) -> None:

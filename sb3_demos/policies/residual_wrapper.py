@@ -11,8 +11,8 @@ from gymnasium import spaces
 
 from stable_baselines3.common.vec_env import VecEnv
 
-from sb3_demos.demos import DemoDataset
-from sb3_demos.experts import Predictor, load_expert
+from sb3_demos.data.demos import DemoDataset
+from sb3_demos.data.experts import Predictor, load_expert
 
 
 class ResidualActionWrapper(gym.Wrapper):
@@ -24,7 +24,7 @@ class ResidualActionWrapper(gym.Wrapper):
     (for example a behaviour-cloned policy from ``sb3-demos bc``); it acts deterministically on
     the raw observation, since rl_zoo3 puts its ``env_wrapper`` inside ``VecNormalize``. Use it
     as an rl_zoo3 ``env_wrapper`` with kwargs; the eval env and ``rl_zoo3.enjoy`` rebuild it the
-    same way. With a zero-initialised residual output (``sb3_demos.policies.Residual*Policy``) and
+    same way. With a zero-initialised residual output (``sb3_demos.policies.residual.Residual*Policy``) and
     no noise, the agent reproduces the base exactly. ``info`` gets ``base_action`` and
     ``residual_action``.
 
@@ -44,7 +44,7 @@ class ResidualActionWrapper(gym.Wrapper):
     Demonstrations hold absolute actions; on this wrapper they become residual actions
     ``a_res = clip((a - base(s)) / residual_scale, -1, 1)`` (:meth:`residual_actions`, applied by
     :func:`demos_for_env` wherever demonstrations meet a wrapped env: the demo buffer through
-    :class:`sb3_demos.callbacks.DemoBufferCallback`, behaviour cloning, the BC term). Demo actions
+    :class:`sb3_demos.DemoBufferCallback`, behaviour cloning, the BC term). Demo actions
     further than ``residual_scale`` from the base's are clipped there, and counted.
 
     :param env: the env to wrap (Box action space)

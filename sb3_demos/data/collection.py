@@ -1,4 +1,4 @@
-"""Collect demonstrations from an expert (the recipes that cache them are :mod:`sb3_demos.recipes`).
+"""Collect demonstrations from an expert (the recipes that cache them are :mod:`sb3_demos.data.recipes`).
 
 Noise: Gaussian with std ``noise_std`` is added to the expert's action *in normalised units*
 (the action box mapped to [-1, 1], as SB3 scales actions), the result is clipped to [-1, 1] and
@@ -18,9 +18,9 @@ import numpy as np
 from gymnasium import spaces
 from tqdm.auto import tqdm
 
-from sb3_demos.demos import DemoDataset, bare_env_id, describe_space, scale_actions, unscale_actions
-from sb3_demos.experts import load_expert
-from sb3_demos.zoo import import_env_packages
+from sb3_demos.data.demos import DemoDataset, bare_env_id, describe_space, scale_actions, unscale_actions
+from sb3_demos.data.experts import load_expert
+from sb3_demos.cli.zoo import import_env_packages
 
 
 def _versions() -> dict[str, str]:
@@ -141,7 +141,7 @@ def collect_demos(
     progress_bar: bool = True,
     verbose: int = 1,
 ) -> DemoDataset:
-    """Run ``expert`` (see :func:`sb3_demos.experts.load_expert`) for ``n_episodes`` and record them.
+    """Run ``expert`` (see :func:`sb3_demos.load_expert`) for ``n_episodes`` and record them.
 
     With ``n_envs > 1`` the episodes are shared out between ``n_envs`` processes with one env
     each: process ``i`` collects ``n_episodes // n_envs`` episodes (one more for the first
@@ -157,7 +157,7 @@ def collect_demos(
     :param noise_std: std of the Gaussian action noise, in normalised action units
     :param seed: seeds the first reset and the noise
     :param env_kwargs: keyword arguments for ``gym.make``
-    :param expert_kwargs: keyword arguments of the expert's class (see :func:`~sb3_demos.experts.load_expert`)
+    :param expert_kwargs: keyword arguments of the expert's class (see :func:`~sb3_demos.load_expert`)
     :param only_successful: keep only episodes whose last step reports ``info["is_success"]``, and
         run until ``n_episodes`` are kept (at most ``10 * n_episodes + 100`` tries per process);
         the summary counts the discarded ones

@@ -13,9 +13,9 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from stable_baselines3.her.goal_selection_strategy import GoalSelectionStrategy
 from stable_baselines3.her.her_replay_buffer import HerReplayBuffer
 
-from sb3_demos.recipes import load_demos
-from sb3_demos.wrappers import ResidualActionWrapper
-from sb3_demos.demos import DemoDataset, buffer_actions_and_timeouts, check_ratio
+from sb3_demos.data.recipes import load_demos
+from sb3_demos.policies.residual_wrapper import ResidualActionWrapper
+from sb3_demos.data.demos import DemoDataset, buffer_actions_and_timeouts, check_ratio
 
 GOAL_KEYS = ("observation", "achieved_goal", "desired_goal")
 
@@ -50,7 +50,7 @@ class DemoHerReplayBuffer(HerReplayBuffer):
     :param n_sampled_goal: HER's virtual transitions per real one
     :param goal_selection_strategy: HER's strategy for the online part (``future``, ``final``, ``episode``)
     :param copy_info_dict: pass stored infos to ``compute_reward`` (online part; demos have none)
-    :param demos: a ``.npz`` path, ``minari:<dataset_id>``, a recipe dict or a :class:`~sb3_demos.demos.DemoDataset` with
+    :param demos: a ``.npz`` path, ``minari:<dataset_id>``, a recipe dict or a :class:`~sb3_demos.DemoDataset` with
         Dict observations of the same keys and shapes
     :param demo_ratio: fraction of every batch drawn from the demonstrations, in [0, 1]
     :param relabel_demos: relabel demonstration samples with ``future`` goals of their episode
@@ -113,7 +113,7 @@ class DemoHerReplayBuffer(HerReplayBuffer):
         """Load (or collect) the demonstrations now; idempotent.
 
         :param env: the training env (default: the buffer's own); a
-            :class:`~sb3_demos.wrappers.ResidualActionWrapper` env is refused (HER relabelling changes the
+            :class:`~sb3_demos.ResidualActionWrapper` env is refused (HER relabelling changes the
             base action a residual is relative to)
         """
         if self._demos_loaded:

@@ -1,4 +1,4 @@
-"""``python -m sb3_demos.record_video ...``: rl_zoo3's ``record_video`` with the Reacher ids registered.
+"""``python -m sb3_demos.cli.record_video ...``: rl_zoo3's ``record_video`` with the Reacher ids registered.
 
 ``rl_zoo3.record_video`` has no ``--gym-packages`` option and Gymnasium 1.x loads no plugins,
 so this launcher imports :mod:`sb3_demos_envs` first and then runs rl_zoo3's script unchanged,

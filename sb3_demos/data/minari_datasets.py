@@ -6,7 +6,7 @@ folder under ``MINARI_DATASETS_PATH`` (default ``~/.minari/datasets``) holding e
 ``N + 1`` observations and ``N`` actions, rewards, terminations and truncations each, with the
 env's spec so that ``MinariDataset.recover_environment()`` rebuilds the env.
 
-Conversion to and from :class:`~sb3_demos.demos.DemoDataset` is exact: observations, actions,
+Conversion to and from :class:`~sb3_demos.DemoDataset` is exact: observations, actions,
 rewards and episode ends keep their dtypes and bits. A ``.npz`` episode's observations are its
 ``observations`` followed by its last ``next_observations`` row, so only files whose episodes
 are contiguous (``next_observations[t] == observations[t + 1]``, true of every file this package
@@ -34,7 +34,7 @@ from typing import Any, cast
 import numpy as np
 from gymnasium import spaces
 
-from sb3_demos.demos import FORMAT_VERSION, DemoDataset, Observations, bare_env_id, describe_space, join_observations
+from sb3_demos.data.demos import FORMAT_VERSION, DemoDataset, Observations, bare_env_id, describe_space, join_observations
 
 PREFIX = "minari:"
 METADATA_KEY = "sb3_demos"
@@ -101,7 +101,7 @@ def exists(dataset_id: str) -> bool:
 
 
 def load_minari(dataset_id: str) -> DemoDataset:
-    """A local Minari dataset as a :class:`~sb3_demos.demos.DemoDataset` (never downloaded).
+    """A local Minari dataset as a :class:`~sb3_demos.DemoDataset` (never downloaded).
 
     :param dataset_id: the Minari dataset id (without ``minari:``)
     :return: the demonstrations; metadata from the dataset's ``sb3_demos`` key if it has one,

@@ -17,7 +17,7 @@ smoothing noise are added after the selection (to the IL action too, when it win
 selection is hard (no soft/Boltzmann variant).
 
 :class:`IBRLCallback` makes the IL policy at training start: by behaviour cloning on the
-demonstrations (:func:`~sb3_demos.bc.behaviour_clone` fits the actor; its weights are copied to
+demonstrations (:func:`~sb3_demos.behaviour_clone` fits the actor; its weights are copied to
 the IL policy and the RL actor is put back to its initial weights), or from the actor of a
 saved model with the same architecture. The IL policy is part of the policy's state dict, so a
 saved model acts with it without the demo file, and a continued run (``rl_zoo3.train -i``) does
@@ -36,7 +36,7 @@ units with the current statistics and normalised with its own (unchanged when bo
 same). Exact except where ``VecNormalize`` clipped an observation at ``clip_obs`` (raw units
 beyond that are unknown).
 
-In a YAML: ``policy: "sb3_demos.ibrl.IBRLTD3Policy"`` and the callback (see ``hyperparams/td3_ibrl.yml``).
+In a YAML: ``policy: "sb3_demos.IBRLTD3Policy"`` and the callback (see ``hyperparams/td3_ibrl.yml``).
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ from stable_baselines3.common.type_aliases import PyTorchObs
 from stable_baselines3.common.vec_env import VecNormalize
 from stable_baselines3.td3.policies import Actor, TD3Policy
 
-from sb3_demos.demos import DemoDataset
+from sb3_demos.data.demos import DemoDataset
 
 
 def choose(critic: Any, observations: PyTorchObs, rl_actions: th.Tensor, il_actions: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
@@ -229,7 +229,7 @@ class IBRLCallback(BaseCallback):
     :param demos: demonstrations to clone it from (a ``.npz`` path, ``minari:<dataset_id>``, a recipe dict or a dataset)
     :param il_policy: instead, a saved SB3 model (``.zip``) whose actor has this policy's architecture
     :param verbose: verbosity level
-    :param bc_kwargs: any other argument of :func:`~sb3_demos.bc.behaviour_clone`
+    :param bc_kwargs: any other argument of :func:`~sb3_demos.behaviour_clone`
     """
 
     def __init__(
@@ -251,7 +251,7 @@ class IBRLCallback(BaseCallback):
     def _policy(self) -> IBRLTD3Policy:
         policy = self.model.policy
         if not isinstance(policy, IBRLTD3Policy):
-            raise TypeError(f"IBRLCallback needs policy: sb3_demos.ibrl.IBRLTD3Policy, got {type(policy).__name__}")
+            raise TypeError(f"IBRLCallback needs policy: sb3_demos.IBRLTD3Policy, got {type(policy).__name__}")
         return policy
 
     def _on_training_start(self) -> None:
@@ -264,7 +264,7 @@ class IBRLCallback(BaseCallback):
         if self.il_policy is not None:
             self._load_il_policy(policy)
             return
-        from sb3_demos.bc import behaviour_clone
+        from sb3_demos.methods.bc import behaviour_clone
 
         demos = cast(Any, self.demos)  # not None: one of the two, checked in __init__
         initial = copy.deepcopy(policy.actor.state_dict())
@@ -281,7 +281,7 @@ class IBRLCallback(BaseCallback):
         """The IL policy from the actor of the ``il_policy`` model, with that model's own normalisation."""
         import gymnasium as gym
 
-        from sb3_demos.experts import ModelExpert
+        from sb3_demos.data.experts import ModelExpert
 
         venv: Any = self.training_env.venv if isinstance(self.training_env, VecNormalize) else self.training_env
         env = venv.envs[0] if hasattr(venv, "envs") else gym.make(venv.get_attr("spec", [0])[0].id)

@@ -1,7 +1,7 @@
 """What each ``sb3-demos`` command does (:mod:`sb3_demos.cli` parses the arguments and reports the errors).
 
 Every command checks its input before it builds anything (env ids and keywords with
-:mod:`sb3_demos.env_ids`, demonstration files by loading them, destinations by looking), so a
+:mod:`sb3_demos.cli.env_ids`, demonstration files by loading them, destinations by looking), so a
 bad argument costs a fraction of a second and leaves nothing behind.
 """
 
@@ -16,11 +16,11 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from sb3_demos.env_ids import check_env_kwargs, env_spec
+from sb3_demos.cli.env_ids import check_env_kwargs, env_spec
 
 
 def quickstart(args: argparse.Namespace) -> None:
-    from sb3_demos.quickstart import main
+    from sb3_demos.cli.quickstart import main
 
     main(args.arguments)
 
@@ -32,7 +32,7 @@ def check_destination(destination: str, force: bool = False, flag: str = "--outp
     :param force: an existing ``.npz`` may be replaced
     :param flag: the argument's name, for the message
     """
-    from sb3_demos import minari_datasets
+    from sb3_demos.data import minari_datasets
 
     if minari_datasets.is_minari(destination):
         from minari.dataset.minari_dataset import parse_dataset_id
@@ -56,8 +56,8 @@ def _check_model_output(output: str) -> None:
 
 def _read_demos(spec: str, env_id: str | None = None) -> Any:
     """The demonstrations of ``--demos``, loaded (and checked against ``env_id``) before any model is built."""
-    from sb3_demos import minari_datasets
-    from sb3_demos.demos import DemoDataset
+    from sb3_demos.data import minari_datasets
+    from sb3_demos.data.demos import DemoDataset
 
     if minari_datasets.is_minari(spec):
         dataset = minari_datasets.load_minari(minari_datasets.dataset_id_of(spec))
@@ -71,8 +71,8 @@ def _read_demos(spec: str, env_id: str | None = None) -> Any:
 
 
 def collect(args: argparse.Namespace) -> None:
-    from sb3_demos.collection import collect_demos
-    from sb3_demos.recipes import save_demos
+    from sb3_demos.data.collection import collect_demos
+    from sb3_demos.data.recipes import save_demos
 
     check_destination(args.output, args.force)
     check_env_kwargs(args.env, args.env_kwargs, args.gym_packages)
@@ -93,8 +93,8 @@ def collect(args: argparse.Namespace) -> None:
 
 
 def convert(args: argparse.Namespace) -> None:
-    from sb3_demos.env_ids import import_env_packages
-    from sb3_demos.recipes import load_demos, save_demos
+    from sb3_demos.cli.env_ids import import_env_packages
+    from sb3_demos.data.recipes import load_demos, save_demos
 
     check_destination(args.destination, args.force, flag="the destination")
     dataset = load_demos(args.source)
@@ -103,8 +103,8 @@ def convert(args: argparse.Namespace) -> None:
 
 
 def info(args: argparse.Namespace) -> None:
-    from sb3_demos.info import describe
-    from sb3_demos.recipes import load_demos
+    from sb3_demos.data.info import describe
+    from sb3_demos.data.recipes import load_demos
 
     print(describe(load_demos(args.demos), args.demos))
 
@@ -113,8 +113,8 @@ def bc(args: argparse.Namespace) -> None:
     _check_model_output(args.output)
     check_env_kwargs(args.env, args.env_kwargs, args.gym_packages)
     dataset = _read_demos(args.demos, args.env)
-    from sb3_demos.bc import behaviour_clone
-    from sb3_demos.zoo import make_zoo_model
+    from sb3_demos.methods.bc import behaviour_clone
+    from sb3_demos.cli.zoo import make_zoo_model
 
     model = make_zoo_model(args.algo, args.env, args.conf_file, env_kwargs=args.env_kwargs, seed=args.seed)
     behaviour_clone(model, dataset, n_epochs=args.epochs, seed=args.seed, progress_bar=not args.no_progress_bar)
@@ -129,8 +129,8 @@ def dagger(args: argparse.Namespace) -> None:
         check_destination(args.dataset_output, flag="--dataset-output")
     check_env_kwargs(args.env, args.env_kwargs, args.gym_packages)
     demos = _read_demos(args.demos, args.env) if args.demos is not None else None
-    from sb3_demos.dagger import dagger as run_dagger
-    from sb3_demos.zoo import make_zoo_model
+    from sb3_demos.methods.dagger import dagger as run_dagger
+    from sb3_demos.cli.zoo import make_zoo_model
 
     model = make_zoo_model(args.algo, args.env, args.conf_file, env_kwargs=args.env_kwargs, seed=args.seed)
     result = run_dagger(
@@ -177,8 +177,8 @@ def _removed_on_error(folders: list[Path]) -> Iterator[None]:
 def tune(args: argparse.Namespace) -> None:
     from rl_zoo3 import ALGOS
 
-    from sb3_demos.tuning import DemoExperimentManager, check_storage, parse_fixed_param, parse_knob
-    from sb3_demos.zoo import default_conf_file
+    from sb3_demos.cli.tuning import DemoExperimentManager, check_storage, parse_fixed_param, parse_knob
+    from sb3_demos.cli.zoo import default_conf_file
 
     if args.algo not in ALGOS:
         raise ValueError(f"--algo: unknown algorithm {args.algo!r}; rl_zoo3 knows {', '.join(ALGOS)}")

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from sb3_demos.demos import DemoDataset
+from sb3_demos.data.demos import DemoDataset
 
 
 def _space(description: dict[str, Any] | None) -> str:

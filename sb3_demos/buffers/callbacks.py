@@ -6,15 +6,15 @@ from pathlib import Path
 
 from stable_baselines3.common.callbacks import BaseCallback
 
-from sb3_demos.buffers import DemoReplayBuffer
-from sb3_demos.demos import bare_env_id
-from sb3_demos.her_buffers import DemoHerReplayBuffer
+from sb3_demos.buffers.demo_buffer import DemoReplayBuffer
+from sb3_demos.data.demos import bare_env_id
+from sb3_demos.buffers.her_buffer import DemoHerReplayBuffer
 
 
 class DemoBufferCallback(BaseCallback):
     """Checks a demo buffer against the training env and logs its ratio.
 
-    For :class:`~sb3_demos.buffers.DemoReplayBuffer` and :class:`~sb3_demos.her_buffers.DemoHerReplayBuffer`.
+    For :class:`~sb3_demos.DemoReplayBuffer` and :class:`~sb3_demos.DemoHerReplayBuffer`.
 
     At training start the demonstrations are loaded (collected first if a recipe asks for it)
     and their env id is compared with the training env's: demonstrations from another env (for
@@ -22,7 +22,7 @@ class DemoBufferCallback(BaseCallback):
     ``ValueError``; so does an algorithm-level ``n_steps`` or ``gamma`` that differs from the
     buffer's (SB3 hands its ``n_steps`` to the buffer only when ``replay_buffer_class`` is unset,
     so ``n_steps: 3`` beside a demo buffer would silently train one-step returns: give them in
-    ``replay_buffer_kwargs``). On a :class:`~sb3_demos.wrappers.ResidualActionWrapper` env the
+    ``replay_buffer_kwargs``). On a :class:`~sb3_demos.ResidualActionWrapper` env the
     demonstrations' actions are converted to residual actions first. Every rollout end logs
     ``train/demo_ratio`` (the current ratio) and
     ``train/demo_samples`` (demonstrations in the last batch).

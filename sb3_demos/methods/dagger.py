@@ -6,9 +6,9 @@ Round 0 clones the actor on the given demonstrations (or, without them, on
 action with probability ``beta(r)`` and the current policy's deterministic action otherwise,
 labels every visited state with the expert's action, adds those transitions to the data, and
 clones the actor again on everything gathered so far (continuing from its current weights, with
-:func:`~sb3_demos.bc.behaviour_clone`). Any SB3 actor that :func:`~sb3_demos.bc.behaviour_clone`
+:func:`~sb3_demos.behaviour_clone`). Any SB3 actor that :func:`~sb3_demos.behaviour_clone`
 fits works (TD3, DDPG, SAC, PPO, A2C; Box and Dict observations), with any expert of the
-``predict`` protocol (:func:`~sb3_demos.experts.load_expert`: ``ik``, ``fetch``,
+``predict`` protocol (:func:`~sb3_demos.load_expert`: ``ik``, ``fetch``,
 ``module:attr``, a model file). The model stays a normal SB3 model: save it and continue with
 ``rl_zoo3.train -i``.
 
@@ -34,8 +34,8 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from tqdm.auto import tqdm
 
-from sb3_demos.bc import BCResult, behaviour_clone, update_vec_normalize
-from sb3_demos.demos import (
+from sb3_demos.methods.bc import BCResult, behaviour_clone, update_vec_normalize
+from sb3_demos.data.demos import (
     DemoDataset,
     Observations,
     bare_env_id,
@@ -44,9 +44,9 @@ from sb3_demos.demos import (
     scale_actions,
     unscale_actions,
 )
-from sb3_demos.experts import Predictor, load_expert
-from sb3_demos.recipes import load_demos, save_demos
-from sb3_demos.wrappers import ResidualActionWrapper
+from sb3_demos.data.experts import Predictor, load_expert
+from sb3_demos.data.recipes import load_demos, save_demos
+from sb3_demos.policies.residual_wrapper import ResidualActionWrapper
 
 
 @dataclass
@@ -57,7 +57,7 @@ class DaggerResult:
     :param betas: ``beta`` of every round (round 0: the initial demonstrations, 1.0)
     :param expert_action_fractions: fraction of executed steps that took the expert's action, per round
     :param rollout_success: success rate of the round's rollout episodes (``nan`` without ``is_success``)
-    :param bc_results: the :class:`~sb3_demos.bc.BCResult` of every round's cloning
+    :param bc_results: the :class:`~sb3_demos.BCResult` of every round's cloning
     """
 
     dataset: DemoDataset
@@ -119,7 +119,7 @@ def dagger(
     """Train the actor of ``model`` with DAgger (see the module docstring).
 
     :param model: an SB3 model with an env (``model.get_env()``); its actor is trained in place
-    :param expert: expert specification or object with ``predict`` (:func:`~sb3_demos.experts.load_expert`)
+    :param expert: expert specification or object with ``predict`` (:func:`~sb3_demos.load_expert`)
     :param demos: initial demonstrations (a ``.npz`` path, ``minari:<id>``, a recipe dict or a
         dataset); ``None`` starts from ``n_episodes_per_round`` episodes of the expert
     :param n_rounds: rounds after the initial cloning
@@ -129,12 +129,12 @@ def dagger(
         learner's own policy only
     :param noise_std: Gaussian noise added to every executed action in the rounds' rollouts, in
         normalised units (the action box mapped to [-1, 1], then clipped, as in
-        :func:`~sb3_demos.collection.collect_demos`): the visited states spread around the
+        :func:`~sb3_demos.collect_demos`): the visited states spread around the
         learner's path (the labels stay noise-free)
     :param expert_kwargs: keyword arguments of the expert's class
     :param relabel_demos: replace the initial demonstrations' actions (executed, noise included) by
         the expert's deterministic labels of their states, as every later round is labelled
-    :param bc_kwargs: keyword arguments of :func:`~sb3_demos.bc.behaviour_clone` for every round
+    :param bc_kwargs: keyword arguments of :func:`~sb3_demos.behaviour_clone` for every round
         (``n_epochs``, ``batch_size``, ``patience``, ...); its ``seed`` is ``seed + round``. With
         ``init_vec_normalize`` (the default) a ``VecNormalize``'s observation statistics count every
         labelled state once: the initial data before round 0, each round's new states before its cloning

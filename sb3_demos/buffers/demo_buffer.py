@@ -13,10 +13,10 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
-from sb3_demos.recipes import load_demos
-from sb3_demos.demos import DemoDataset, buffer_actions_and_timeouts, check_ratio
-from sb3_demos.priorities import Priorities, check_priority_model, check_priority_settings, td_errors
-from sb3_demos.wrappers import demos_for_env
+from sb3_demos.data.recipes import load_demos
+from sb3_demos.data.demos import DemoDataset, buffer_actions_and_timeouts, check_ratio
+from sb3_demos.buffers.priorities import Priorities, check_priority_model, check_priority_settings, td_errors
+from sb3_demos.policies.residual_wrapper import demos_for_env
 
 
 class DemoReplayBuffer(ReplayBuffer):
@@ -44,8 +44,8 @@ class DemoReplayBuffer(ReplayBuffer):
     :param n_envs: number of parallel environments
     :param optimize_memory_usage: must be ``False`` (not supported)
     :param handle_timeout_termination: treat time-limit ends as non-terminal, as SB3 does
-    :param demos: a ``.npz`` path, ``minari:<dataset_id>``, a recipe dict (see :class:`sb3_demos.recipes.DemoRecipe`:
-        collected and cached when the file is missing), or a :class:`~sb3_demos.demos.DemoDataset`
+    :param demos: a ``.npz`` path, ``minari:<dataset_id>``, a recipe dict (see :class:`sb3_demos.DemoRecipe`:
+        collected and cached when the file is missing), or a :class:`~sb3_demos.DemoDataset`
     :param demo_ratio: fraction of every batch drawn from the demonstrations, in [0, 1]
     :param demo_ratio_end: if given, the ratio moves linearly from ``demo_ratio`` to this value
         over ``demo_ratio_decay_steps`` env steps (counted from the transitions added)
@@ -54,7 +54,7 @@ class DemoReplayBuffer(ReplayBuffer):
     :param gamma: discount of the n-step returns; required when ``n_steps > 1`` (the
         algorithm's ``gamma``), unused otherwise
     :param prioritized: sample by priority (DDPGfD's prioritised replay with a demonstration
-        bonus, :mod:`sb3_demos.priorities`; needs :class:`~sb3_demos.callbacks.DemoBufferCallback`,
+        bonus, :mod:`sb3_demos.buffers.priorities`; needs :class:`~sb3_demos.DemoBufferCallback`,
         which hands the buffer the model whose TD errors set the priorities). With a number as
         ``demo_ratio`` the share stays fixed and priorities act within each part; with
         ``demo_ratio=None`` both parts are one prioritised pool and the demonstrations' share
@@ -146,9 +146,9 @@ class DemoReplayBuffer(ReplayBuffer):
         transition in every env column), which SB3's FIFO writes never reach; one index then
         gathers a mixed batch.
 
-        :param env: the training env; on a :class:`~sb3_demos.wrappers.ResidualActionWrapper` env
+        :param env: the training env; on a :class:`~sb3_demos.ResidualActionWrapper` env
             the demonstrations' absolute actions are converted to residual actions
-            (:func:`sb3_demos.wrappers.demos_for_env`). :class:`sb3_demos.callbacks.DemoBufferCallback`
+            (:func:`sb3_demos.demos_for_env`). :class:`sb3_demos.DemoBufferCallback`
             passes it; without it, the first ``add`` from a residual env raises ``ValueError``.
         """
         if self._demos_loaded:
@@ -224,7 +224,7 @@ class DemoReplayBuffer(ReplayBuffer):
         if self.n_added == 0 and "residual" not in self.demo_metadata and any("residual_action" in i for i in infos):
             raise ValueError(
                 "the env is wrapped in ResidualActionWrapper, but the demonstrations hold absolute actions: add "
-                "sb3_demos.callbacks.DemoBufferCallback to the callbacks (it converts them to residual actions) or call "
+                "sb3_demos.DemoBufferCallback to the callbacks (it converts them to residual actions) or call "
                 "buffer.load_demos(env) before training"
             )
         super().add(obs, next_obs, action, reward, done, infos)
@@ -259,7 +259,7 @@ class DemoReplayBuffer(ReplayBuffer):
         priorities = cast(Priorities, self.priorities)
         if self._priority_model is None:
             raise ValueError(
-                "a prioritized DemoReplayBuffer needs the model's TD errors: add sb3_demos.callbacks.DemoBufferCallback "
+                "a prioritized DemoReplayBuffer needs the model's TD errors: add sb3_demos.DemoBufferCallback "
                 "to the callbacks (or call buffer.set_priority_model(model))"
             )
         if self._last_batch is not None:
