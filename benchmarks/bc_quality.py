@@ -24,8 +24,8 @@ from stable_baselines3 import DDPG, PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 import sb3_demos_envs  # noqa: F401
-from sb3_demos.bc import behaviour_clone
-from sb3_demos.collection import collect_demos
+from sb3_demos.methods.bc import behaviour_clone
+from sb3_demos.data.collection import collect_demos
 
 ALGOS: dict[str, Any] = {"ddpg": DDPG, "td3": TD3, "sac": SAC, "ppo": PPO}
 BC: dict[int, dict[str, Any]] = {

@@ -39,17 +39,11 @@ from typing import Any
 import d3rlpy_peer
 import numpy as np
 from bc_quality import batched_success, success
+from regimes import ENV_ID, REGIMES, ROOT, regime_demos, regime_recipe
 from report import machine, write_section
 from stats import bootstrap_ci, iqm
 from zoo_runs import Run, logged_values, run_all, shipped_settings, wall_seconds, write_variant
 
-ENV_ID = "ReacherPenaltyRandomSparse-v0"
-ROOT = Path(__file__).resolve().parent / "results" / "beyond_ddpgfd"
-REGIMES: dict[str, dict[str, Any]] = {
-    "R1": {"n_episodes": 1000},
-    "R2": {"n_episodes": 50},
-    "R3": {"n_episodes": 1000, "expert_kwargs": {"max_cartesian_step": 20}},
-}
 METHODS = {
     "ddpgfd": ("DDPGfD", "td3_ddpgfd.yml"),
     "bc_preheat": ("BC + pre-heating", "td3_bc.yml"),
@@ -61,13 +55,6 @@ METHODS = {
 }
 FIXED_SEED, HELD_OUT_SEED = 10_000, 20_000
 Cells = dict[tuple[str, str], list[Run]]  # (regime, method) -> its runs; ("-", "vanilla") uses no demonstrations
-
-
-def regime_recipe(regime: str) -> dict[str, Any]:
-    """The demonstration recipe of a regime (noise 0.1, collection seed 0, the IK expert)."""
-    settings = REGIMES[regime]
-    recipe = {"path": f"demos/{ENV_ID}_{regime}.npz", "env_id": ENV_ID, "expert": "ik", "noise_std": 0.1, "seed": 0}
-    return {**recipe, **settings}
 
 
 def with_recipe(settings: Any, recipe: dict[str, Any]) -> Any:
@@ -97,19 +84,11 @@ def variant(root: Path, method: str, regime: str, n_timesteps: int) -> str:
     return write_variant(root / "yaml" / f"{regime}_{method}.yml", ENV_ID, settings)
 
 
-def regime_demos(root: Path, regime: str) -> Any:
-    """The regime's demonstrations under ``root`` (collected on first use), the file every run of it reads."""
-    from sb3_demos.recipes import DemoRecipe
-
-    recipe = regime_recipe(regime)
-    return DemoRecipe.from_spec({**recipe, "path": str(root / recipe["path"])}).load_or_collect(progress_bar=False)
-
-
 def prepare_bases(root: Path, regimes: list[str]) -> None:
     """Clone each regime's base once, as ``sb3-demos bc --algo td3`` does (the shipped td3.yml, BC defaults)."""
-    from sb3_demos.bc import behaviour_clone
+    from sb3_demos.methods.bc import behaviour_clone
     from sb3_demos.hyperparams import get_path
-    from sb3_demos.zoo import make_zoo_model
+    from sb3_demos.cli.zoo import make_zoo_model
 
     for regime in regimes:
         target = root / base_path(regime)
@@ -175,7 +154,7 @@ def demonstrator_success(regime: str, n_episodes: int) -> float:
     import gymnasium as gym
 
     import sb3_demos_envs  # noqa: F401
-    from sb3_demos.experts import load_expert
+    from sb3_demos.data.experts import load_expert
 
     env = gym.make(ENV_ID)
     expert = load_expert("ik", env, REGIMES[regime].get("expert_kwargs"))

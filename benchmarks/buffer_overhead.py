@@ -17,8 +17,8 @@ from report import machine, write_section
 from stable_baselines3.common.buffers import ReplayBuffer
 
 import sb3_demos_envs  # noqa: F401
-from sb3_demos.buffers import DemoReplayBuffer
-from sb3_demos.collection import collect_demos
+from sb3_demos.buffers.demo_buffer import DemoReplayBuffer
+from sb3_demos.data.collection import collect_demos
 
 
 def fill(buffer: ReplayBuffer, n: int, rng: np.random.Generator) -> None:

@@ -168,7 +168,7 @@ def write_report(
             for c, r in main.items()
             if c.reward == reward
         ]
-        parts += ["", "#### Method grid", "", table(rows, steps, ["reward", "algo", "method"], report=True)]
+        parts += ["", "### Method grid", "", table(rows, steps, ["reward", "algo", "method"], report=True)]
         for algo in args.algos:
             panels = [
                 (
@@ -186,7 +186,7 @@ def write_report(
         if not side:
             continue
         rows = [([c.reward, c.algo, METHOD_NAMES[c.method], variant_name(study, c.variant)], None, r) for c, r in side.items()]
-        parts += ["", f"#### {title}", "", table(rows, steps, ["reward", "algo", "method", "setting"], report=False)]
+        parts += ["", f"### {title}", "", table(rows, steps, ["reward", "algo", "method", "setting"], report=False)]
         for algo, reward in sorted({(c.algo, c.reward) for c in side}):
             lines = {
                 f"{METHOD_NAMES[c.method]}, {variant_name(study, c.variant)}": r

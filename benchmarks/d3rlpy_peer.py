@@ -184,8 +184,8 @@ def run_one(python: Path, regime: str, algo: str, seed: int, smoke: bool) -> tup
 
 def _run_locked(python: Path, regime: str, algo: str, seed: int, smoke: bool, output: Path) -> tuple[int, float]:
     """The worker process's exit code and wall seconds."""
-    from beyond_ddpgfd import ROOT as SB3_ROOT
-    from beyond_ddpgfd import regime_recipe
+    from regimes import ROOT as SB3_ROOT
+    from regimes import regime_recipe
 
     demo_file = SB3_ROOT / regime_recipe(regime)["path"]
     sizes = ("5", "5", "0.01") if smoke else (str(N_FIXED), str(N_HELD_OUT), "1")
@@ -200,8 +200,8 @@ def _run_locked(python: Path, regime: str, algo: str, seed: int, smoke: bool, ou
 
 def prepare_demos(regimes: list[str]) -> None:
     """The regimes' demonstration files, the very ones ``beyond_ddpgfd.py``'s runs use."""
-    from beyond_ddpgfd import ROOT as SB3_ROOT
-    from beyond_ddpgfd import regime_demos
+    from regimes import ROOT as SB3_ROOT
+    from regimes import regime_demos
 
     for regime in regimes:
         regime_demos(SB3_ROOT, regime)

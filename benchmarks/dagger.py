@@ -38,13 +38,13 @@ from bc_quality import success
 from report import machine, write_section
 from stats import bootstrap_ci, iqm
 
-from sb3_demos.bc import behaviour_clone
-from sb3_demos.collection import collect_demos
-from sb3_demos.dagger import dagger
-from sb3_demos.demos import DemoDataset
-from sb3_demos.experts import load_expert
+from sb3_demos.methods.bc import behaviour_clone
+from sb3_demos.data.collection import collect_demos
+from sb3_demos.methods.dagger import dagger
+from sb3_demos.data.demos import DemoDataset
+from sb3_demos.data.experts import load_expert
 from sb3_demos.hyperparams import get_path
-from sb3_demos.zoo import import_env_packages, make_zoo_model
+from sb3_demos.cli.zoo import import_env_packages, make_zoo_model
 
 ROOT = Path(__file__).resolve().parent / "results" / "dagger"
 CONF = {"ReacherPenaltyRandomSparse-v0": "td3.yml", "FetchPickAndPlace-v4": "td3_her.yml"}

@@ -54,20 +54,20 @@ def ablation(name: str, env_id: str) -> dict[str, Any]:
         return residual_settings(env_id)
     settings = shipped_settings("td3_her_demos.yml", env_id)
     if name == "ddpgfd":
-        settings["callback"] = ["sb3_demos.callbacks.DemoBufferCallback"]
+        settings["callback"] = ["sb3_demos.DemoBufferCallback"]
         return settings
     demos = {**settings["replay_buffer_kwargs"]["demos"], **DEMOS_100}
     settings["replay_buffer_kwargs"]["demos"] = demos
-    q_filtered = {"sb3_demos.bc.BCRegularizerCallback": {"demos": demos, "alpha": 2.5, "q_filter": True}}
-    settings["callback"] = ["sb3_demos.callbacks.DemoBufferCallback", q_filtered]
+    q_filtered = {"sb3_demos.BCRegularizerCallback": {"demos": demos, "alpha": 2.5, "q_filter": True}}
+    settings["callback"] = ["sb3_demos.DemoBufferCallback", q_filtered]
     if name == "bcinit_preheat":
         settings["learning_starts"] = 0
         bc = {"demos": demos, "n_epochs": 50, "batch_size": 256, "patience": 5, "progress_bar": False}
         actor_lr = {"learning_rate": settings["learning_rate"], "warmup_steps": 2000, "warmup_start": 1000}
         settings["callback"][1:1] = [
-            {"sb3_demos.bc.BCCallback": bc},
-            {"sb3_demos.preheat.PreheatCallback": {"n_steps": 1000}},
-            {"sb3_demos.learning_rates.ActorLearningRateCallback": actor_lr},
+            {"sb3_demos.BCCallback": bc},
+            {"sb3_demos.PreheatCallback": {"n_steps": 1000}},
+            {"sb3_demos.ActorLearningRateCallback": actor_lr},
         ]
     return copy.deepcopy(settings)
 
@@ -83,11 +83,11 @@ def residual_settings(env_id: str) -> dict[str, Any]:
     """
     settings = shipped_settings("td3_her.yml", env_id)
     del settings["replay_buffer_class"], settings["replay_buffer_kwargs"]
-    settings["policy"] = "sb3_demos.policies.ResidualMultiInputTD3Policy"
+    settings["policy"] = "sb3_demos.ResidualMultiInputTD3Policy"
     settings["noise_std"] = round(settings["noise_std"] / RESIDUAL_SCALE, 6)
     settings["learning_starts"] = 0
-    settings["env_wrapper"] = [{"sb3_demos.wrappers.ResidualActionWrapper": {"base": BASE, "residual_scale": RESIDUAL_SCALE}}]
-    settings["callback"] = [{"sb3_demos.preheat.PreheatCallback": {"n_steps": 1000, "noise_scale": 2.0}}]
+    settings["env_wrapper"] = [{"sb3_demos.ResidualActionWrapper": {"base": BASE, "residual_scale": RESIDUAL_SCALE}}]
+    settings["callback"] = [{"sb3_demos.PreheatCallback": {"n_steps": 1000, "noise_scale": 2.0}}]
     return settings
 
 
@@ -96,7 +96,7 @@ def prepare_base(root: Path, env_id: str) -> None:
     import subprocess
     import sys
 
-    from sb3_demos.recipes import DemoRecipe
+    from sb3_demos.data.recipes import DemoRecipe
     from zoo_runs import worker_env
 
     if (root / BASE).exists():

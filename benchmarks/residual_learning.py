@@ -42,7 +42,7 @@ from stable_baselines3 import SAC, TD3
 from zoo_runs import REPO, Run, evaluations, run_all, shipped_settings, write_variant
 
 import sb3_demos_envs  # noqa: F401
-from sb3_demos.wrappers import ResidualActionWrapper
+from sb3_demos.policies.residual_wrapper import ResidualActionWrapper
 
 RANDOM_ID = "ReacherPenaltyRandomSparse-v0"
 BASE = f"models/bc_td3_{RANDOM_ID}_50.zip"
@@ -61,7 +61,7 @@ def make_weak_base(root: Path) -> None:
         subprocess.run([sys.executable, "-m", "sb3_demos.cli", *args, "--no-progress-bar"], cwd=root, env=env, check=True)
 
 
-WRAPPER = "sb3_demos.wrappers.ResidualActionWrapper"
+WRAPPER = "sb3_demos.ResidualActionWrapper"
 WEAK_STEPS = 20_000  # length of every run of B, C and D
 CHECKPOINT_STEPS = range(2000, WEAK_STEPS + 1, 2000)  # B's shipped setting and D keep these
 CHECKPOINTS: tuple[str, ...] = ("--save-freq", str(CHECKPOINT_STEPS.step))
@@ -86,7 +86,7 @@ def changed(config: dict[str, Any], changes: dict[str, Any], wrapper_changes: di
 # the shipped entry has carried the study's settings since: these put the earlier ones back
 BEFORE_TUNING: dict[str, Any] = {
     "learning_rate": 1e-3, "batch_size": 640, "tau": 0.01, "train_freq": 1, "gradient_steps": 1,
-    "callback": [{"sb3_demos.preheat.PreheatCallback": {"n_steps": 600, "noise_scale": 5.0}}],
+    "callback": [{"sb3_demos.PreheatCallback": {"n_steps": 600, "noise_scale": 5.0}}],
 }  # fmt: skip
 BEFORE_TUNING_WRAPPER = {"residual_scale": 0.3}
 

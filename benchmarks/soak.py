@@ -20,8 +20,8 @@ import torch as th
 from report import machine, write_section
 
 import sb3_demos_envs
-from sb3_demos.buffers import DemoReplayBuffer
-from sb3_demos.collection import collect_demos
+from sb3_demos.buffers.demo_buffer import DemoReplayBuffer
+from sb3_demos.data.collection import collect_demos
 
 ENV_ID = "ReacherPenaltyRandomSparse-v0"
 

@@ -4,7 +4,7 @@
 
 Each command runs as a fresh process (``python -m sb3_demos.cli ...``, what the ``sb3-demos``
 script runs); the time is the median wall time of ``--repeats`` runs, reported beside
-``python -c pass`` (the floor) and ``python -c "import sb3_demos.bc"`` (torch, SB3 and the
+``python -c pass`` (the floor) and ``python -c "import sb3_demos.methods.bc"`` (torch, SB3 and the
 package's SB3 side: what every command, ``--help`` included, imported before the CLI was made
 lazy). A check in the same run lists which of torch, stable_baselines3 and rl_zoo3 each help
 command imports (none should).
@@ -58,12 +58,12 @@ def main() -> None:
     args = parser.parse_args()
     python = [sys.executable]
     floor = wall([*python, "-c", "pass"], args.repeats)
-    stack = wall([*python, "-c", "import sb3_demos.bc"], args.repeats)
+    stack = wall([*python, "-c", "import sb3_demos.methods.bc"], args.repeats)
     rows = [
         "| command | median wall time | over `python -c pass` | imports torch / SB3 / rl_zoo3 |",
         "|---|---|---|---|",
         f"| `python -c pass` | {floor * 1000:.0f} ms | 1.0 | |",
-        f'| `python -c "import sb3_demos.bc"` (the SB3 side) | {stack * 1000:.0f} ms | {stack / floor:.1f} | torch, SB3 |',
+        f'| `python -c "import sb3_demos.methods.bc"` | {stack * 1000:.0f} ms | {stack / floor:.1f} | torch, SB3 |',
     ]
     for arguments in HELP_COMMANDS:
         seconds = wall([*python, "-m", "sb3_demos.cli", *arguments], args.repeats)

@@ -97,7 +97,7 @@ def prepare_demos(root: Path, runs: list[Run]) -> None:
     """Collect every recipe's demonstrations once, before the parallel runs start."""
     import yaml
 
-    from sb3_demos.recipes import DemoRecipe
+    from sb3_demos.data.recipes import DemoRecipe
 
     seen = set()
     for run in runs:

@@ -242,7 +242,7 @@ def test_beyond_ddpgfd_cells_change_only_the_recipe_and_the_budget(tmp_path: Pat
 
             collect(cell)
             if method == "residual":  # no demonstrations in the run itself: its base is cloned from them
-                wrapper = cell["env_wrapper"][0]["sb3_demos.wrappers.ResidualActionWrapper"]
+                wrapper = cell["env_wrapper"][0]["sb3_demos.ResidualActionWrapper"]
                 assert not recipes and wrapper["base"] == base_path(regime)
                 continue
             assert recipes and all(recipe == regime_recipe(regime) for recipe in recipes), (method, regime)
@@ -305,9 +305,9 @@ def test_fetch_push_ablations_change_only_what_they_name(tmp_path: Path) -> None
     fewer = ablation("demos100", env_id)
     demos = fewer["replay_buffer_kwargs"]["demos"]
     assert demos == {**shipped["replay_buffer_kwargs"]["demos"], "n_episodes": 100, "path": "demos/FetchPush-v4_fetch_100.npz"}
-    assert fewer["callback"][1]["sb3_demos.bc.BCRegularizerCallback"] == {"demos": demos, "alpha": 2.5, "q_filter": True}
-    assert fewer["callback"] == [shipped["callback"][0], {"sb3_demos.bc.BCRegularizerCallback": {
-        **shipped["callback"][1]["sb3_demos.bc.BCRegularizerCallback"], "demos": demos}}]  # fmt: skip
+    assert fewer["callback"][1]["sb3_demos.BCRegularizerCallback"] == {"demos": demos, "alpha": 2.5, "q_filter": True}
+    assert fewer["callback"] == [shipped["callback"][0], {"sb3_demos.BCRegularizerCallback": {
+        **shipped["callback"][1]["sb3_demos.BCRegularizerCallback"], "demos": demos}}]  # fmt: skip
     assert {k: v for k, v in fewer.items() if k not in ("replay_buffer_kwargs", "callback")} == {
         k: v for k, v in shipped.items() if k not in ("replay_buffer_kwargs", "callback")
     }
@@ -316,18 +316,18 @@ def test_fetch_push_ablations_change_only_what_they_name(tmp_path: Path) -> None
         k: v for k, v in fewer.items() if k not in ("learning_starts", "callback")
     }
     names = [next(iter(c)) if isinstance(c, dict) else c for c in warm["callback"]]
-    assert names == ["sb3_demos.callbacks.DemoBufferCallback", "sb3_demos.bc.BCCallback", "sb3_demos.preheat.PreheatCallback",
-                     "sb3_demos.learning_rates.ActorLearningRateCallback", "sb3_demos.bc.BCRegularizerCallback"]  # fmt: skip
-    assert warm["callback"][1]["sb3_demos.bc.BCCallback"]["demos"] == demos
+    assert names == ["sb3_demos.DemoBufferCallback", "sb3_demos.BCCallback", "sb3_demos.PreheatCallback",
+                     "sb3_demos.ActorLearningRateCallback", "sb3_demos.BCRegularizerCallback"]  # fmt: skip
+    assert warm["callback"][1]["sb3_demos.BCCallback"]["demos"] == demos
     ddpgfd = ablation("ddpgfd", env_id)
-    assert ddpgfd["callback"] == ["sb3_demos.callbacks.DemoBufferCallback"]
+    assert ddpgfd["callback"] == ["sb3_demos.DemoBufferCallback"]
     assert {k: v for k, v in ddpgfd.items() if k != "callback"} == {k: v for k, v in shipped.items() if k != "callback"}
     vanilla, residual = shipped_settings("td3_her.yml", env_id), ablation("residual_bc", env_id)
     assert "replay_buffer_class" in vanilla and "replay_buffer_class" not in residual  # no HER under a residual
-    wrapper = residual["env_wrapper"][0]["sb3_demos.wrappers.ResidualActionWrapper"]
+    wrapper = residual["env_wrapper"][0]["sb3_demos.ResidualActionWrapper"]
     assert wrapper == {"base": "models/bc_td3_FetchPush-v4.zip", "residual_scale": 0.5}
     assert residual["noise_std"] == vanilla["noise_std"] / 0.5 and residual["learning_starts"] == 0
-    assert residual["policy"] == "sb3_demos.policies.ResidualMultiInputTD3Policy"
+    assert residual["policy"] == "sb3_demos.ResidualMultiInputTD3Policy"
     changed = {"replay_buffer_class", "replay_buffer_kwargs", "policy", "noise_std", "learning_starts", "env_wrapper"}
     changed.add("callback")
     assert {k: v for k, v in residual.items() if k not in changed} == {k: v for k, v in vanilla.items() if k not in changed}
@@ -376,7 +376,7 @@ def test_batched_success_runs_the_same_episodes_as_success() -> None:
     import gymnasium as gym
     from bc_quality import batched_success, success
 
-    from sb3_demos.experts import load_expert
+    from sb3_demos.data.experts import load_expert
 
     env_id = "ReacherPenaltyRandomSparse-v0"
     slow = load_expert("ik", gym.make(env_id), {"max_cartesian_step": 20})  # fails on far targets: not all 1
@@ -402,8 +402,8 @@ def test_a_trial_is_written_into_the_entry_as_it_trained() -> None:
     assert tuned["train_freq"] == tuned["gradient_steps"] == 4 and tuned["tau"] == 0.02
     assert tuned["policy_kwargs"] == "dict(net_arch=[64, 64])"
     assert (tuned["noise_type"], tuned["noise_std"]) == ("normal", 0.222)  # no sampled noise: the entry's stays
-    assert tuned["callback"] == [{"sb3_demos.preheat.PreheatCallback": {"n_steps": 250, "noise_scale": 2.0}}]
-    wrapper = tuned["env_wrapper"][0]["sb3_demos.wrappers.ResidualActionWrapper"]
+    assert tuned["callback"] == [{"sb3_demos.PreheatCallback": {"n_steps": 250, "noise_scale": 2.0}}]
+    wrapper = tuned["env_wrapper"][0]["sb3_demos.ResidualActionWrapper"]
     assert wrapper == {"base": "models/bc_td3_ReacherPenaltyRandomSparse-v0_50.zip", "residual_scale": 0.5}
     noisy = settings_from_trial({**params, "noise_type": "ornstein-uhlenbeck"}, entry)
     assert (noisy["noise_type"], noisy["noise_std"]) == ("ornstein-uhlenbeck", 0.3)
@@ -452,3 +452,34 @@ def test_d3rlpy_runs_are_skipped_while_another_invocation_has_them(tmp_path: Pat
     output.unlink()  # free and not done: it runs (and fails here, on the missing interpreter)
     with pytest.raises(FileNotFoundError):
         d3rlpy_peer.run_one(Path("/nonexistent/python"), "R1", "iql", 1, smoke=False)
+
+
+def test_no_import_cycle_among_the_benchmark_scripts() -> None:
+    import ast
+
+    folder = Path(__file__).resolve().parents[1] / "benchmarks"
+    local = {path.stem for path in folder.glob("*.py")}
+    graph: dict[str, set[str]] = {}
+    for path in folder.glob("*.py"):
+        names: set[str] = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                names |= {alias.name.split(".")[0] for alias in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                names.add(node.module.split(".")[0])
+        graph[path.stem] = (names & local) - {path.stem}
+    state: dict[str, int] = {}
+
+    def visit(name: str, trail: list[str]) -> None:
+        if state.get(name) == 1:
+            raise AssertionError(f"import cycle: {' -> '.join([*trail, name])}")
+        if state.get(name) == 2:
+            return
+        state[name] = 1
+        for other in sorted(graph[name]):
+            visit(other, [*trail, name])
+        state[name] = 2
+
+    for name in sorted(graph):
+        visit(name, [])
+    assert "regimes" in graph["d3rlpy_peer"] and "beyond_ddpgfd" not in graph["d3rlpy_peer"]
