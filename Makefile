@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 export SDL_VIDEODRIVER ?= dummy
 
-.PHONY: install quickstart test lint type benchmark clean
+.PHONY: install quickstart test lint type benchmark clean docs
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -32,4 +32,13 @@ test: lint type
 	$(VENV)/bin/pytest -n 2 --doctest-modules sb3_demos_envs tests
 
 clean:
-	rm -rf $(VENV) logs demos .pytest_cache .mypy_cache
+	rm -rf $(VENV) logs demos .pytest_cache .mypy_cache docs/_build
+
+# the documentation (guides + API reference from the docstrings); warnings are errors
+DOCS_STAMP := $(VENV)/.docs-installed
+$(DOCS_STAMP): $(STAMP)
+	$(PY) -m pip install --quiet -e ".[docs]"
+	touch $(DOCS_STAMP)
+
+docs: $(DOCS_STAMP)
+	$(VENV)/bin/sphinx-build -E -W --keep-going -q -b html docs docs/_build/html
