@@ -84,6 +84,25 @@ def test_demo_actions_scaled_like_sb3_and_observations_raw() -> None:
     np.testing.assert_array_equal(buffer.demo_part("next_observations"), dataset.next_observations)
 
 
+def test_multi_dimensional_box_actions_are_scaled_with_their_own_bounds() -> None:
+    """SB3's ``(10, 7)`` action case: per-element bounds, scaled before flattening (the bounds broadcast on the shape)."""
+    action_space = spaces.Box(-np.arange(1, 71, dtype=np.float32).reshape(10, 7), np.full((10, 7), 3.0, np.float32))
+    rng = np.random.default_rng(0)
+    n = 6
+    actions = rng.uniform(action_space.low, action_space.high, (n, 10, 7)).astype(np.float32)
+    end = np.arange(n) == n - 1
+    dataset = DemoDataset(
+        observations=rng.normal(size=(n, 2)).astype(np.float32), actions=actions, rewards=np.zeros(n, np.float32),
+        next_observations=rng.normal(size=(n, 2)).astype(np.float32), terminated=np.zeros(n, bool), truncated=end,
+        episode_ids=np.zeros(n, np.int64), metadata={"env_id": "Synthetic-v0"},
+    )  # fmt: skip
+    buffer = DemoReplayBuffer(100, OBS_SPACE, action_space, device="cpu", demos=dataset)
+    buffer.load_demos()
+    expected = 2.0 * (actions - action_space.low) / (action_space.high - action_space.low) - 1.0
+    np.testing.assert_allclose(buffer.demo_part("actions"), expected.reshape(n, 70), atol=1e-6)
+    assert buffer.sample(8).actions.shape == (8, 70)  # as SB3's ReplayBuffer stores a (10, 7) action
+
+
 def test_vec_normalize_applies_to_both_halves() -> None:
     buffer = make_buffer(make_dataset([1.0] * 20), demo_ratio=0.5)
     add_online(buffer, 20)

@@ -350,7 +350,8 @@ def buffer_actions_and_timeouts(
     :return: the actions scaled to [-1, 1] (``policy.scale_action``), shape ``(N, action_dim)``, and the
         timeouts (time-limit ends that bootstrap)
     """
-    actions = scale_actions(dataset.actions.reshape(len(dataset), -1), action_space.low, action_space.high)
+    # scaled with the bounds of the action space's own shape, then flattened as SB3's buffers store actions
+    actions = scale_actions(dataset.actions, action_space.low, action_space.high).reshape(len(dataset), -1)
     timeouts = dataset.truncated & ~dataset.terminated
     if not handle_timeout_termination:
         timeouts = np.zeros_like(timeouts)
