@@ -207,6 +207,35 @@ def prepare_demos(regimes: list[str]) -> None:
         regime_demos(SB3_ROOT, regime)
 
 
+def known_good_report(seeds: range, regimes: list[str]) -> str:
+    """The ``*_known`` cells (d3rlpy with the settings known to work), from the runs kept so far."""
+    from stats import bootstrap_ci, iqm
+
+    rows = [
+        "| regime | algorithm | seeds | held out, IQM [95% CI] | range | offline (fixed 200) | first >= 0.9 (fixed) | wall |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for regime in regimes:
+        for algo in ("iql_known", "td3_plus_bc_known"):
+            results = load_results(regime, algo, seeds)
+            if not results:
+                rows.append(f"| {regime} | {ALGOS[algo]} | 0 of {len(seeds)} | not run yet | | | | |")
+                continue
+            held = np.array([r["held_out"] for r in results])
+            low, high = bootstrap_ci(held) if len(held) > 1 else (held[0], held[0])
+            firsts = [next((EVAL_EVERY * (i + 1) for i, v in enumerate(r["curve"]) if v >= 0.9), None) for r in results]
+            reached = [f for f in firsts if f is not None]
+            first = (
+                f"{int(np.median(reached))} ({len(reached)}/{len(results)})" if reached else f"not reached (0/{len(results)})"
+            )
+            rows.append(
+                f"| {regime} | {ALGOS[algo]} | {len(results)} of {len(seeds)} | {iqm(held):.3f} [{low:.3f}, {high:.3f}] | "
+                f"{held.min():.3f}-{held.max():.3f} | {np.mean([r['offline'] for r in results]):.3f} | {first} | "
+                f"{np.mean([r['wall_seconds'] for r in results]):.0f} s |"
+            )
+    return "\n".join(rows)
+
+
 def main() -> None:
     if len(sys.argv) > 1 and sys.argv[1] == "--worker":
         demo_file, algo, seed, output, n_fixed, n_held_out, scale = sys.argv[2:9]
@@ -218,7 +247,11 @@ def main() -> None:
     parser.add_argument("--algos", nargs="+", choices=sorted(ALGOS), default=sorted(ALGOS))
     parser.add_argument("--n-jobs", type=int, default=2)
     parser.add_argument("--smoke", action="store_true", help="1%% of the budget, seed 1, 5 evaluation episodes, /tmp")
+    parser.add_argument("--report", action="store_true", help="print the known-good cells' table from the runs kept")
     args = parser.parse_args()
+    if args.report:
+        print(known_good_report(range(1, args.seeds + 1), args.regimes))
+        return
     python = venv_python()
     prepare_demos(args.regimes)
     seeds = range(1, 2 if args.smoke else args.seeds + 1)

@@ -454,6 +454,25 @@ def test_d3rlpy_runs_are_skipped_while_another_invocation_has_them(tmp_path: Pat
         d3rlpy_peer.run_one(Path("/nonexistent/python"), "R1", "iql", 1, smoke=False)
 
 
+def test_d3rlpy_known_good_report(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import json
+
+    import d3rlpy_peer
+
+    monkeypatch.setattr(d3rlpy_peer, "ROOT", tmp_path)
+    for seed, (held, curve) in enumerate([(0.96, [0.8, 0.92, 0.95]), (0.98, [0.91, 0.9, 0.97]), (0.90, [0.5, 0.6, 0.7])], 1):
+        path = d3rlpy_peer.result_path("R2", "iql_known", seed)
+        path.parent.mkdir(parents=True)
+        path.write_text(json.dumps({"held_out": held, "curve": curve, "offline": 0.5, "wall_seconds": 100.0 * seed}))
+    table = d3rlpy_peer.known_good_report(range(1, 6), ["R2"]).splitlines()
+    iql = next(line for line in table if "IQL" in line)
+    # the IQM of 3 seeds trims int(0.25 * 3) = 0 from each end: their mean; range, offline mean, the median
+    # first step >= 0.9 among the seeds that reach it (2000 and 1000 -> 1500), the mean wall time
+    assert iql.startswith("| R2 | d3rlpy IQL, known-good settings | 3 of 5 | 0.947 [") and "| 0.900-0.980 | 0.500 |" in iql
+    assert "| 1500 (2/3) | 200 s |" in iql
+    assert "| R2 | d3rlpy TD3+BC, known-good settings | 0 of 5 | not run yet | | | | |" in table
+
+
 def test_no_import_cycle_among_the_benchmark_scripts() -> None:
     import ast
 
