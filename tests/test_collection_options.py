@@ -67,7 +67,7 @@ def test_expert_kwargs_are_recorded_validated_and_part_of_the_recipe(tmp_path: P
     fast = collect(n_episodes=2, seed=0)
     assert not np.array_equal(slow.actions, fast.actions)
     assert slow.metadata["expert_kwargs"] == SLOW and "expert_kwargs" not in fast.metadata
-    with pytest.raises(ValueError, match=r"invalid expert_kwargs .*max_step"):
+    with pytest.raises(ValueError, match=r"invalid expert_kwargs \(--expert-kwargs\) .*max_step"):
         collect(n_episodes=1, expert_kwargs={"max_step": 3})
     with pytest.raises(ValueError, match="max_cartesian_step"):
         collect(n_episodes=1, expert_kwargs={"max_cartesian_step": -1})

@@ -163,7 +163,7 @@ def _build(factory: Any, kwargs: dict[str, Any], spec: str, *args: Any) -> Any:
         return factory(*args, **kwargs)
     except TypeError as error:
         if kwargs:
-            raise ValueError(f"invalid expert_kwargs {kwargs} for expert {spec!r}: {error}") from error
+            raise ValueError(f"invalid expert_kwargs (--expert-kwargs) {kwargs} for expert {spec!r}: {error}") from error
         raise
 
 
