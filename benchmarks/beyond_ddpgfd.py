@@ -15,7 +15,9 @@ Methods: vanilla TD3 (``td3.yml``, once: it uses no demonstrations), DDPGfD (``t
 BC + pre-heating (``td3_bc.yml``), residual TD3 on a base cloned from the regime's demonstrations
 (``td3_residual_bc.yml``; the base is ``sb3-demos bc``'s model, made once per regime under
 ``models/``), DDPGfD + Q-filtered BC term (``td3_ddpgfd_qfilter.yml``), IBRL (``td3_ibrl.yml``),
-RLPD-style (``td3_rlpd.yml``), prioritised replay (``td3_ddpgfd_per.yml``).
+RLPD-style (``td3_rlpd.yml``), prioritised replay (``td3_ddpgfd_per.yml``); and the four variants
+again with DDPGfD's tuned TD3 settings (``qfilter_tuned``, ``ibrl_tuned``, ``prioritized_tuned``,
+``rlpd_tuned``: :data:`TUNED`), which ship with pre-tuning settings while DDPGfD was tuned.
 Checkpoints every 1000 steps are evaluated afterwards on 200 fixed episodes (reset seeds 10 000
 ..); the final model on 1000 held-out episodes (reset seeds 20 000 ..); the demonstrator's own
 success on the held-out episodes is measured beside each regime. Per cell: IQM over seeds with a
@@ -53,6 +55,13 @@ METHODS = {
     "rlpd": ("RLPD-style", "td3_rlpd.yml"),
     "prioritized": ("prioritised (DDPGfD PER)", "td3_ddpgfd_per.yml"),
 }
+#: the DDPGfD variants again, with DDPGfD's tuned TD3 settings (the 30-trial study's, td3_ddpgfd.yml) in place of
+#: the pre-tuning ones they ship with: the same care for the variants as for DDPGfD. The demo ratio is DDPGfD's
+#: tuned one where the variant has a numeric ratio, except RLPD-style (its 50/50 sampling is the method's own);
+#: prioritised replay keeps its single pool, RLPD-style its 2 gradient steps per env step.
+TUNED_FROM, TUNED_KEYS = "td3_ddpgfd.yml", ("learning_rate", "batch_size", "gamma", "tau", "noise_std")
+TUNED = {"qfilter_tuned": "qfilter", "ibrl_tuned": "ibrl", "prioritized_tuned": "prioritized", "rlpd_tuned": "rlpd"}
+METHODS.update({name: (f"{METHODS[base][0]} (DDPGfD's tuned TD3 settings)", METHODS[base][1]) for name, base in TUNED.items()})
 FIXED_SEED, HELD_OUT_SEED = 10_000, 20_000
 Cells = dict[tuple[str, str], list[Run]]  # (regime, method) -> its runs; ("-", "vanilla") uses no demonstrations
 
@@ -76,12 +85,24 @@ def base_path(regime: str) -> str:
 def variant(root: Path, method: str, regime: str, n_timesteps: int) -> str:
     """The YAML of one cell: the shipped entry with the regime's recipe (and cloned base) and the budget."""
     settings = with_recipe(shipped_settings(METHODS[method][1], ENV_ID), regime_recipe(regime))
+    if method in TUNED:
+        with_tuned_td3(settings, method)
     settings["n_timesteps"] = n_timesteps
     for wrapper in settings.get("env_wrapper") or []:
         for kwargs in wrapper.values() if isinstance(wrapper, dict) else []:
             if str(kwargs.get("base", "")).endswith(".zip"):
                 kwargs["base"] = base_path(regime)
     return write_variant(root / "yaml" / f"{regime}_{method}.yml", ENV_ID, settings)
+
+
+def with_tuned_td3(settings: dict[str, Any], method: str) -> None:
+    """Put DDPGfD's tuned TD3 settings (:data:`TUNED_KEYS`, and its demo ratio where it applies) into a variant's entry."""
+    tuned = shipped_settings(TUNED_FROM, ENV_ID)
+    for key in TUNED_KEYS:
+        settings[key] = tuned[key]
+    kwargs = settings.get("replay_buffer_kwargs")
+    if method != "rlpd_tuned" and isinstance(kwargs, dict) and isinstance(kwargs.get("demo_ratio"), (int, float)):
+        kwargs["demo_ratio"] = tuned["replay_buffer_kwargs"]["demo_ratio"]
 
 
 def prepare_bases(root: Path, regimes: list[str]) -> None:

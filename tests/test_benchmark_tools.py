@@ -209,7 +209,7 @@ def test_residual_settings_change_only_what_they_name(tmp_path: Path) -> None:
 
 def test_beyond_ddpgfd_cells_change_only_the_recipe_and_the_budget(tmp_path: Path) -> None:
     import yaml
-    from beyond_ddpgfd import ENV_ID, METHODS, REGIMES, base_path, regime_recipe, variant
+    from beyond_ddpgfd import ENV_ID, METHODS, REGIMES, TUNED, base_path, regime_recipe, variant
     from zoo_runs import shipped_settings
 
     def strip(settings: object) -> object:  # every recipe replaced by a marker
@@ -223,6 +223,8 @@ def test_beyond_ddpgfd_cells_change_only_the_recipe_and_the_budget(tmp_path: Pat
         return settings
 
     for method, (_, conf) in METHODS.items():
+        if method in TUNED:
+            continue  # below: they change the TD3 settings too
         shipped = shipped_settings(conf, ENV_ID)
         for regime in REGIMES:
             cell = yaml.safe_load(Path(variant(tmp_path, method, regime, 1234)).read_text())[ENV_ID]
@@ -247,6 +249,24 @@ def test_beyond_ddpgfd_cells_change_only_the_recipe_and_the_budget(tmp_path: Pat
                 continue
             assert recipes and all(recipe == regime_recipe(regime) for recipe in recipes), (method, regime)
     assert regime_recipe("R3")["expert_kwargs"] == {"max_cartesian_step": 20} and regime_recipe("R2")["n_episodes"] == 50
+
+
+def test_beyond_ddpgfd_tuned_variants_change_only_the_td3_settings(tmp_path: Path) -> None:
+    """The variants with DDPGfD's tuned TD3 settings: the plain variant's cell but for those settings (and the ratio)."""
+    import yaml
+    from beyond_ddpgfd import ENV_ID, TUNED, TUNED_KEYS, variant
+    from zoo_runs import shipped_settings
+
+    tuned = shipped_settings("td3_ddpgfd.yml", ENV_ID)
+    for method, base in TUNED.items():
+        cell = yaml.safe_load(Path(variant(tmp_path, method, "R2", 1234)).read_text())[ENV_ID]
+        plain = yaml.safe_load(Path(variant(tmp_path, base, "R2", 1234)).read_text())[ENV_ID]
+        assert all(cell[key] == tuned[key] for key in TUNED_KEYS) and any(plain[key] != tuned[key] for key in TUNED_KEYS)
+        ratio = {"qfilter_tuned": tuned["replay_buffer_kwargs"]["demo_ratio"], "ibrl_tuned": tuned["replay_buffer_kwargs"][
+            "demo_ratio"], "prioritized_tuned": None, "rlpd_tuned": 0.5}[method]  # fmt: skip
+        assert cell["replay_buffer_kwargs"]["demo_ratio"] == ratio, method
+        rest = {key for key in cell if key not in (*TUNED_KEYS, "replay_buffer_kwargs")}
+        assert {key: cell[key] for key in rest} == {key: plain[key] for key in rest}, method
 
 
 def test_beyond_ddpgfd_table_has_every_cell_and_ten_seeds_where_asked(tmp_path: Path) -> None:
