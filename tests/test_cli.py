@@ -145,3 +145,28 @@ def test_env_kwargs_take_json_or_rl_zoo3_key_value_pairs(tmp_path: Path) -> None
     cli_main(["collect", "--env", "ReacherPenaltySparse-v0", "--episodes", "1", "--output", str(output), "--force",
               "--no-progress-bar"])  # fmt: skip
     assert DemoDataset.load(output).metadata["env_kwargs"] == {}
+
+
+def test_a_function_of_env_and_observation_is_an_expert(tmp_path: Path) -> None:
+    """Gymnasium's LunarLander heuristic, an expert nobody here wrote, through ``--expert module:function``."""
+    import gymnasium as gym
+    from gymnasium.envs.box2d.lunar_lander import heuristic
+
+    from sb3_demos.data.experts import FunctionExpert, load_expert
+
+    spec = "gymnasium.envs.box2d.lunar_lander:heuristic"
+    env = gym.make("LunarLanderContinuous-v3")
+    expert = load_expert(spec, env)
+    assert isinstance(expert, FunctionExpert)
+    observations = np.stack([env.reset(seed=seed)[0] for seed in range(4)])
+    batch, _ = expert.predict(observations)
+    assert batch.shape == (4, 2)
+    for row, action in zip(observations, batch, strict=True):
+        np.testing.assert_array_equal(action, heuristic(env.unwrapped, row))
+        np.testing.assert_array_equal(expert.predict(row)[0], action)
+    output = tmp_path / "lander.npz"
+    cli_main(["collect", "--env", "LunarLanderContinuous-v3", "--expert", spec, "--episodes", "3", "--output", str(output),
+              "--no-progress-bar"])  # fmt: skip
+    dataset = DemoDataset.load(output)
+    assert dataset.n_episodes == 3 and dataset.metadata["expert"] == spec
+    assert (dataset.episode_returns() >= 200).all()  # the heuristic lands (100% of 30 episodes >= 200 here)

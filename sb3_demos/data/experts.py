@@ -6,7 +6,9 @@ A specification is one of
 * ``"fetch"``: the scripted expert of the gymnasium-robotics Fetch env (Reach, Push,
   PickAndPlace; :mod:`sb3_demos_envs.fetch_experts`), chosen by the env's id;
 * ``"module:attr"``: an object with ``predict``, or a class / factory called with the env that
-  returns one (``attr`` may be dotted);
+  returns one (``attr`` may be dotted), or a function ``attr(env, observation) -> action`` (two
+  required positional parameters: the form of Gymnasium's
+  ``gymnasium.envs.box2d.lunar_lander:heuristic``), wrapped in a :class:`FunctionExpert`;
 * a path to a saved SB3 model (``.zip``), optionally prefixed with its rl_zoo3 algorithm name
   (``"tqc:logs/tqc/FetchPush-v4_1/FetchPush-v4.zip"``). Without the prefix the algorithm is the
   one rl_zoo3 recorded beside the file (``<run>/<env>/args.yml``), else the one whose package
@@ -167,6 +169,55 @@ def _build(factory: Any, kwargs: dict[str, Any], spec: str, *args: Any) -> Any:
         raise
 
 
+class FunctionExpert:
+    """An expert of the ``function(env, observation) -> action`` form behind SB3's ``predict`` protocol.
+
+    The function gets the env's unwrapped env (Gymnasium's wrappers do not forward attributes such
+    as LunarLander's ``continuous``) and one observation at a time; a batch is answered row by row.
+
+    :param function: the expert, e.g. ``gymnasium.envs.box2d.lunar_lander.heuristic``
+    :param env: the env it acts in
+    :param kwargs: keyword arguments passed to every call
+    """
+
+    def __init__(self, function: Any, env: gym.Env, **kwargs: Any) -> None:
+        self.function = function
+        self.env = env.unwrapped
+        self.kwargs = kwargs
+        self.observation_space = env.observation_space
+        self.action_space = env.action_space
+
+    def predict(
+        self,
+        observation: Any,
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        shape = self.observation_space.shape
+        array = np.asarray(observation)
+        if shape is None or isinstance(observation, dict):
+            raise TypeError("FunctionExpert answers Box observations (one array per observation)")
+        if array.shape == shape:
+            return np.asarray(self.function(self.env, array, **self.kwargs)), state
+        actions = [np.asarray(self.function(self.env, row, **self.kwargs)) for row in array]
+        return np.stack(actions), state
+
+
+def _is_env_observation_function(obj: Any) -> bool:
+    """A plain function with exactly two required positional parameters, ``(env, observation)``."""
+    import inspect
+
+    if isinstance(obj, type) or not callable(obj):
+        return False
+    try:
+        parameters = inspect.signature(obj).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    kinds = (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
+    return sum(p.kind in kinds and p.default is inspect.Parameter.empty for p in parameters) == 2
+
+
 def _import_expert(text: str, env: gym.Env, kwargs: dict[str, Any]) -> Predictor:
     """``module:attr``: an object with ``predict``, or a class / factory called with the env (and ``kwargs``)."""
     module_name, attr = text.split(":", 1)
@@ -176,6 +227,8 @@ def _import_expert(text: str, env: gym.Env, kwargs: dict[str, Any]) -> Predictor
             obj = getattr(obj, part)
     except (ImportError, AttributeError) as error:
         raise ValueError(f"cannot import expert {text!r}: {error}") from error
+    if not hasattr(obj, "predict") and _is_env_observation_function(obj):
+        return FunctionExpert(obj, env, **kwargs)
     if isinstance(obj, type) or (callable(obj) and not hasattr(obj, "predict")):
         obj = _build(obj, kwargs, text, env)
     else:
