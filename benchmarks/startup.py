@@ -55,6 +55,7 @@ def heavy_imports(arguments: list[str]) -> list[str]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--note", default="", help="what else the machine was doing, said in the section")
     args = parser.parse_args()
     python = [sys.executable]
     floor = wall([*python, "-c", "pass"], args.repeats)
@@ -76,7 +77,8 @@ def main() -> None:
             "",
             f"`python benchmarks/startup.py --repeats {args.repeats}` ({machine()}; median of {args.repeats} fresh "
             "processes each). The help commands import neither torch nor SB3 nor rl_zoo3: the command's modules "
-            "import them when a command runs (`sb3_demos/__init__.py` resolves its public names on first use).",
+            "import them when a command runs (`sb3_demos/__init__.py` resolves its public names on first use)."
+            + (f" {args.note}" if args.note else ""),
             "",
             *rows,
         ]
