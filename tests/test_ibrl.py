@@ -214,3 +214,15 @@ def test_il_policy_from_a_model_uses_that_models_normalisation(demos: DemoDatase
     with th.no_grad():
         seen = model.policy.il_actions(th.as_tensor(current[rows])).numpy()
     np.testing.assert_allclose(seen, expert.predict(raw[rows], deterministic=True)[0], atol=1e-5)
+
+
+def test_a_policy_state_without_the_normalisation_buffers_loads(demos: DemoDataset) -> None:
+    """Models saved by sb3-demos 0.1.0 have no observation statistics: they load, and their IL policy sees raw inputs."""
+    model = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=0, policy_kwargs={"net_arch": [16]})
+    state = {k: v for k, v in model.policy.state_dict().items() if k not in IBRLTD3Policy.NORMALISATION_KEYS}
+    fresh = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=1, policy_kwargs={"net_arch": [16]})
+    fresh.policy.load_state_dict(state)  # strict, as SB3's set_parameters loads
+    obs = th.as_tensor(demos.observations[:8])
+    assert th.equal(fresh.policy.il_observations(obs), obs)
+    with pytest.raises(RuntimeError, match="Missing key"):
+        fresh.policy.load_state_dict({k: v for k, v in state.items() if k != "il_ready"})  # other keys stay required
