@@ -280,3 +280,12 @@ def _first_episodes(demos: DemoDataset, n: int) -> dict:
         "next_observations": demos.next_observations[rows],  # type: ignore[index]
         **{name: getattr(demos, name)[rows] for name in ("actions", "rewards", "terminated", "truncated", "episode_ids")},
     }
+
+
+def test_progress_bars_only_on_a_terminal(demos: DemoDataset, capsys: pytest.CaptureFixture[str]) -> None:
+    """A log file (here pytest's captured stderr, not a terminal) gets no progress bar, however many epochs."""
+    model = TD3("MlpPolicy", gym.make("ReacherPenaltySparse-v0"), seed=0, policy_kwargs={"net_arch": [16]})
+    behaviour_clone(model, demos, n_epochs=30, progress_bar=True, verbose=0)
+    collect_demos("ReacherPenaltySparse-v0", n_episodes=3, progress_bar=True, verbose=0)
+    captured = capsys.readouterr()
+    assert "behaviour cloning" not in captured.err and "collecting" not in captured.err and captured.err.count("\r") == 0
