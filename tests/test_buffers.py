@@ -218,7 +218,7 @@ def test_invalid_arguments(kwargs: dict, error: type, match: str) -> None:
 
 def test_dict_observations_are_rejected() -> None:
     space = spaces.Dict({"a": OBS_SPACE})
-    with pytest.raises(TypeError, match="Box observation"):
+    with pytest.raises(TypeError, match="supports Box, Discrete, MultiDiscrete and MultiBinary observations, got Dict"):
         DemoReplayBuffer(100, space, ACT_SPACE, demos=make_dataset([1.0]))
 
 

@@ -183,8 +183,10 @@ def test_bad_collection_arguments() -> None:
         collect_demos("ReacherPenaltySparse-v0", n_episodes=0)
     with pytest.raises(ValueError, match="noise_std"):
         collect_demos("ReacherPenaltySparse-v0", noise_std=float("nan"))
-    with pytest.raises(ValueError, match="bounded Box action space"):
-        collect_demos("CartPole-v1", n_episodes=1)
+    with pytest.raises(
+        ValueError, match=r"noise_std \(--noise-std\) is Gaussian noise on Box actions; CartPole-v1 has Discrete"
+    ):
+        collect_demos("CartPole-v1", n_episodes=1, noise_std=0.1)  # discrete actions are recorded as chosen
 
 
 class _ConstantExpert:

@@ -19,6 +19,10 @@ from sb3_demos.buffers.priorities import Priorities, check_priority_model, check
 from sb3_demos.policies.residual_wrapper import demos_for_env
 
 
+#: the observation and action spaces SB3's ``ReplayBuffer`` stores as arrays (and this buffer takes)
+FLAT_SPACES = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary)
+
+
 class DemoReplayBuffer(ReplayBuffer):
     """Replay buffer with a separate, permanent demonstration part (DDPGfD; prioritised replay as an option).
 
@@ -29,17 +33,18 @@ class DemoReplayBuffer(ReplayBuffer):
     (this only happens when ``sample`` is called before any ``add``; SB3 trains after its first
     rollout). A small online part is sampled with replacement, like SB3 does.
 
-    Demonstration actions are stored scaled to [-1, 1] exactly as SB3 stores agent actions
-    (``policy.scale_action``), observations raw, so a ``VecNormalize`` env normalises both halves
-    at sample time. Time-limit ends are timeouts (values bootstrap), MDP ends are dones.
+    Demonstration actions are stored exactly as SB3 stores agent actions (Box: scaled to [-1, 1]
+    with ``policy.scale_action``; Discrete, MultiDiscrete, MultiBinary: the integers, as DQN's
+    buffer holds them), observations raw, so a ``VecNormalize`` env normalises both halves at
+    sample time. Time-limit ends are timeouts (values bootstrap), MDP ends are dones.
 
     Demonstrations are loaded on the first ``add`` or ``sample`` (or by :meth:`load_demos`), so a
     model can be loaded for inference (``Model.load``, ``rl_zoo3.enjoy``) without the demo file.
     They are pickled with the buffer (``save_replay_buffer`` / ``rl_zoo3.train -i``).
 
     :param buffer_size: capacity of the online part
-    :param observation_space: observation space (Box)
-    :param action_space: action space (Box)
+    :param observation_space: observation space (Box, Discrete, MultiDiscrete or MultiBinary; Dict: not yet)
+    :param action_space: action space (Box, Discrete, MultiDiscrete or MultiBinary)
     :param device: PyTorch device
     :param n_envs: number of parallel environments
     :param optimize_memory_usage: must be ``False`` (not supported)
@@ -84,10 +89,14 @@ class DemoReplayBuffer(ReplayBuffer):
         priority_eps: float = 1e-3,
         priority_eps_demo: float = 0.1,
     ) -> None:
-        if not isinstance(observation_space, spaces.Box):
-            raise TypeError(f"DemoReplayBuffer supports Box observation spaces, got {observation_space}")
-        if not isinstance(action_space, spaces.Box):
-            raise TypeError(f"DemoReplayBuffer supports Box action spaces, got {action_space}")
+        if not isinstance(observation_space, FLAT_SPACES):
+            raise TypeError(
+                f"DemoReplayBuffer supports Box, Discrete, MultiDiscrete and MultiBinary observations, got {observation_space}"
+            )
+        if not isinstance(action_space, FLAT_SPACES):
+            raise TypeError(
+                f"DemoReplayBuffer supports Box, Discrete, MultiDiscrete and MultiBinary actions, got {action_space}"
+            )
         if optimize_memory_usage:
             raise ValueError("DemoReplayBuffer does not support `optimize_memory_usage=True`")
         if demos is None:
@@ -156,8 +165,8 @@ class DemoReplayBuffer(ReplayBuffer):
         dataset = demos_for_env(load_demos(self.demos_spec), env)
         dataset.check_spaces(self.observation_space, self.action_space)
         if not isinstance(dataset.observations, np.ndarray) or not isinstance(dataset.next_observations, np.ndarray):
-            raise TypeError("DemoReplayBuffer needs demonstrations with Box observations, got Dict observations")
-        scaled_actions, timeouts = buffer_actions_and_timeouts(dataset, self.action_space, self.handle_timeout_termination)  # type: ignore[arg-type]
+            raise TypeError("DemoReplayBuffer needs demonstrations with array observations, got Dict observations")
+        scaled_actions, timeouts = buffer_actions_and_timeouts(dataset, self.action_space, self.handle_timeout_termination)
         demo_part = {
             "observations": dataset.observations.reshape(-1, *self.obs_shape),
             "next_observations": dataset.next_observations.reshape(-1, *self.obs_shape),

@@ -11,14 +11,15 @@ from __future__ import annotations
 
 import platform
 from dataclasses import dataclass, field
-from typing import Any, cast
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from tqdm.auto import tqdm
 
-from sb3_demos.data.demos import DemoDataset, bare_env_id, describe_space, scale_actions, unscale_actions
+from sb3_demos.data.demo_spaces import describe_space
+from sb3_demos.data.demos import DemoDataset, bare_env_id, scale_actions, unscale_actions
 from sb3_demos.data.experts import load_expert
 from sb3_demos.cli.zoo import import_env_packages
 
@@ -76,13 +77,22 @@ def _record(
     import_env_packages(gym_packages, env_id)
     env = gym.make(env_id, **env_kwargs)
     action_space = env.action_space
-    if not isinstance(action_space, spaces.Box) or not (
-        np.isfinite(action_space.low).all() and np.isfinite(action_space.high).all()
+    discrete = isinstance(action_space, (spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary))
+    if not discrete and not (
+        isinstance(action_space, spaces.Box) and np.isfinite(action_space.low).all() and np.isfinite(action_space.high).all()
     ):
-        raise ValueError(f"demonstrations need a bounded Box action space, {env_id} has {action_space}")
+        raise ValueError(
+            "demonstrations need a bounded Box, Discrete, MultiDiscrete or MultiBinary action space, "
+            f"{env_id} has {action_space}"
+        )
+    if discrete and noise_std > 0:
+        raise ValueError(
+            f"noise_std (--noise-std) is Gaussian noise on Box actions; {env_id} has {action_space}: collect without it"
+        )
     predictor = load_expert(expert, env, expert_kwargs)
     rng = np.random.default_rng(seed)
-    low, high = action_space.low.astype(np.float64), action_space.high.astype(np.float64)
+    if isinstance(action_space, spaces.Box):
+        low, high = action_space.low.astype(np.float64), action_space.high.astype(np.float64)
     max_attempts = 10 * n_episodes + 100 if only_successful else n_episodes
     record = _Episodes()
     obs, _ = env.reset(seed=seed)
@@ -95,10 +105,13 @@ def _record(
         done, touched, info, episode = False, False, dict[str, Any](), dict[str, list[Any]]({key: [] for key in _COLUMNS})
         while not done:
             action, _ = predictor.predict(obs, deterministic=True)
-            scaled = scale_actions(action, low, high)
-            if noise_std > 0:
-                scaled = scaled + rng.normal(0.0, noise_std, size=scaled.shape)
-            executed = unscale_actions(np.clip(scaled, -1.0, 1.0), low, high).astype(action_space.dtype)
+            if discrete:  # as the expert chose it (checked against the space when the file is used)
+                executed = np.asarray(action).astype(action_space.dtype).reshape(action_space.shape)
+            else:
+                scaled = scale_actions(action, low, high)
+                if noise_std > 0:
+                    scaled = scaled + rng.normal(0.0, noise_std, size=scaled.shape)
+                executed = unscale_actions(np.clip(scaled, -1.0, 1.0), low, high).astype(action_space.dtype)
             next_obs, reward, term, trunc, info = env.step(executed)
             for key, value in zip(_COLUMNS, (obs, next_obs, executed, reward, term, trunc and not term), strict=False):
                 episode[key].append(value)
@@ -121,6 +134,13 @@ def _record(
         obs, _ = env.reset()
     env.close()
     return record
+
+
+def _described_action_space(space: spaces.Space) -> dict[str, Any]:
+    """The action space's description, with a Box's bounds."""
+    if isinstance(space, spaces.Box):
+        return {**describe_space(space), "low": space.low.tolist(), "high": space.high.tolist()}
+    return describe_space(space)
 
 
 def _record_in_process(kwargs: dict[str, Any]) -> _Episodes:
@@ -150,11 +170,14 @@ def collect_demos(
     and ``n_envs`` give the same file; ``n_envs=1`` seeds the env and the noise with ``seed``
     itself. An expert object (not a string) must be picklable to go to the processes.
 
-    :param env_id: a registered Gymnasium id with a Box action space (``module:EnvId`` imports
-        ``module`` first); the file records the id without the module prefix
+    :param env_id: a registered Gymnasium id with a bounded Box, Discrete, MultiDiscrete or
+        MultiBinary action space and any observation space (``module:EnvId`` imports ``module``
+        first); the file records the id without the module prefix and keeps the spaces' dtypes
+        (integer actions stay integers, uint8 images stay uint8)
     :param expert: expert specification or object with ``predict``
     :param n_episodes: number of episodes kept
-    :param noise_std: std of the Gaussian action noise, in normalised action units
+    :param noise_std: std of the Gaussian action noise, in normalised action units (Box actions only:
+        a discrete action space with ``noise_std > 0`` is an error)
     :param seed: seeds the first reset and the noise
     :param env_kwargs: keyword arguments for ``gym.make``
     :param expert_kwargs: keyword arguments of the expert's class (see :func:`~sb3_demos.load_expert`)
@@ -198,7 +221,7 @@ def collect_demos(
         summary["discarded_episodes"] = record.attempted - n_episodes
     if record.has_zones:
         summary["penalty_episodes"] = int(np.sum(record.penalty_episodes))
-    action_space = cast(spaces.Box, env.action_space)  # checked by _record
+    action_space = env.action_space  # checked by _record
     metadata: dict[str, Any] = {
         "env_id": env.spec.id if env.spec is not None else bare_env_id(env_id),
         "env_kwargs": env_kwargs,
@@ -207,7 +230,7 @@ def collect_demos(
         "seed": seed,
         "n_episodes": n_episodes,
         "observation_space": describe_space(env.observation_space),
-        "action_space": {**describe_space(action_space), "low": action_space.low.tolist(), "high": action_space.high.tolist()},
+        "action_space": _described_action_space(action_space),
         "versions": _versions(),
         "summary": summary,
     }

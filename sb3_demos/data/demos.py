@@ -34,6 +34,8 @@ from typing import Any, cast
 import numpy as np
 from gymnasium import spaces
 
+from sb3_demos.data.demo_spaces import check_actions_fit
+
 FORMAT_VERSION = 1
 Observations = np.ndarray | dict[str, np.ndarray]
 
@@ -43,19 +45,6 @@ def _umask() -> int:
     mask = os.umask(0o022)
     os.umask(mask)
     return mask
-
-
-def describe_space(space: spaces.Space) -> dict[str, Any]:
-    """JSON description of a Box or Dict-of-Box space (enough to check compatibility).
-
-    :param space: a Box or a Dict of Boxes
-    :return: a JSON-serialisable mapping
-    """
-    if isinstance(space, spaces.Dict):
-        return {"type": "Dict", "spaces": {key: describe_space(sub) for key, sub in space.spaces.items()}}
-    if isinstance(space, spaces.Box):
-        return {"type": "Box", "shape": list(space.shape), "dtype": str(space.dtype)}
-    raise TypeError(f"demonstrations support Box and Dict-of-Box spaces, got {space}")
 
 
 def bare_env_id(env_id: str) -> str:
@@ -217,15 +206,7 @@ class DemoDataset:
                 raise ValueError(
                     f"demonstration observations have shape {array.shape[1:]}, the env's {observation_space.shape}"
                 )
-        if not isinstance(action_space, spaces.Box):
-            raise TypeError(f"demonstrations need a Box action space, got {action_space}")
-        if self.actions.shape[1:] != action_space.shape:
-            raise ValueError(f"demonstration actions have shape {self.actions.shape[1:]}, the env's {action_space.shape}")
-        if (self.actions < action_space.low - 1e-6).any() or (self.actions > action_space.high + 1e-6).any():
-            raise ValueError(
-                "demonstration actions lie outside the env's action bounds "
-                f"[{action_space.low.min()}, {action_space.high.max()}]: they must be the executed (clipped) actions"
-            )
+        check_actions_fit(self.actions, action_space)
 
     def check_env_id(self, env_id: str, source: Any = None) -> None:
         """Raise ``ValueError`` if the file was collected on another env id.
@@ -340,18 +321,22 @@ class DemoDataset:
 
 
 def buffer_actions_and_timeouts(
-    dataset: DemoDataset, action_space: spaces.Box, handle_timeout_termination: bool
+    dataset: DemoDataset, action_space: spaces.Space, handle_timeout_termination: bool
 ) -> tuple[np.ndarray, np.ndarray]:
     """Demonstration actions and episode ends as SB3's replay buffers store them.
 
     :param dataset: the demonstrations
-    :param action_space: the buffer's Box action space
+    :param action_space: the buffer's action space
     :param handle_timeout_termination: the buffer's flag; ``False`` makes time-limit ends terminal, as SB3 does
-    :return: the actions scaled to [-1, 1] (``policy.scale_action``), shape ``(N, action_dim)``, and the
-        timeouts (time-limit ends that bootstrap)
+    :return: the actions, shape ``(N, action_dim)`` (Box: scaled to [-1, 1] as ``policy.scale_action``
+        does; Discrete, MultiDiscrete, MultiBinary: unchanged, as SB3 stores them), and the timeouts
+        (time-limit ends that bootstrap)
     """
-    # scaled with the bounds of the action space's own shape, then flattened as SB3's buffers store actions
-    actions = scale_actions(dataset.actions, action_space.low, action_space.high).reshape(len(dataset), -1)
+    if isinstance(action_space, spaces.Box):
+        # scaled with the bounds of the action space's own shape, then flattened as SB3's buffers store actions
+        actions = scale_actions(dataset.actions, action_space.low, action_space.high).reshape(len(dataset), -1)
+    else:
+        actions = dataset.actions.reshape(len(dataset), -1)
     timeouts = dataset.truncated & ~dataset.terminated
     if not handle_timeout_termination:
         timeouts = np.zeros_like(timeouts)

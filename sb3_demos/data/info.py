@@ -15,6 +15,13 @@ def _space(description: dict[str, Any] | None) -> str:
         return "unknown"
     if description.get("type") == "Dict":
         return "Dict(" + ", ".join(f"{key}: {_space(sub)}" for key, sub in description["spaces"].items()) + ")"
+    if description.get("type") == "Discrete":
+        start = description.get("start", 0)
+        return f"Discrete({description['n']}{f', start={start}' if start else ''})"
+    if description.get("type") == "MultiDiscrete":
+        return f"MultiDiscrete({description['nvec']})"
+    if description.get("type") == "MultiBinary":
+        return f"MultiBinary({tuple(description['shape'])})"
     bounds = ""
     if "low" in description and "high" in description:
         bounds = f" in [{min(description['low']):g}, {max(description['high']):g}]"

@@ -34,7 +34,8 @@ from typing import Any, cast
 import numpy as np
 from gymnasium import spaces
 
-from sb3_demos.data.demos import FORMAT_VERSION, DemoDataset, Observations, bare_env_id, describe_space, join_observations
+from sb3_demos.data.demo_spaces import describe_space
+from sb3_demos.data.demos import FORMAT_VERSION, DemoDataset, Observations, bare_env_id, join_observations
 
 PREFIX = "minari:"
 METADATA_KEY = "sb3_demos"

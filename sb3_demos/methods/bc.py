@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 import torch as th
+from gymnasium import spaces
 from stable_baselines3 import TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
@@ -154,6 +155,11 @@ def behaviour_clone(
     :return: the losses per epoch and the epoch whose weights were kept
     """
     _check_arguments(n_epochs=n_epochs, batch_size=batch_size, patience=patience, validation_fraction=validation_fraction)
+    if not isinstance(model.action_space, spaces.Box):
+        raise TypeError(
+            f"behaviour_clone fits actors of Box actions; the model has {model.action_space} "
+            "(cloning discrete policies is not supported yet: the demo buffer works with DQN)"
+        )
     env = model.get_env()
     dataset = demos_for_env(load_demos(demos), env, verbose=verbose)
     dataset.check_spaces(model.observation_space, model.action_space)

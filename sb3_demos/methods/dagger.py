@@ -35,11 +35,11 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from tqdm.auto import tqdm
 
 from sb3_demos.methods.bc import BCResult, behaviour_clone, update_vec_normalize
+from sb3_demos.data.demo_spaces import describe_space
 from sb3_demos.data.demos import (
     DemoDataset,
     Observations,
     bare_env_id,
-    describe_space,
     join_observations,
     scale_actions,
     unscale_actions,
