@@ -17,8 +17,10 @@ kept in its replay buffer; d3rlpy's defaults otherwise (TD3+BC explores with ``N
 std 0.1, IQL samples its Gaussian policy). The ``*_known`` algorithms are the same with the
 settings known to work here (:data:`KNOWN_GOOD`: actor lr 1e-4, critic lr 1e-3, tau 0.01), so the
 peer is not judged at defaults only. Wall seconds count training only (offline steps
-included), not the evaluations. Results are cached per run under ``benchmarks/results/d3rlpy``
-(resumable) and read by ``beyond_ddpgfd.py``, which puts them in its table. Two invocations can
+included), not the evaluations. Each run's result (a few numbers) is kept in git under
+``benchmarks/recorded/d3rlpy`` (the grid resumes in a fresh checkout), read by ``beyond_ddpgfd.py``,
+which puts them in its table; the venv, the locks and d3rlpy's logs stay under
+``benchmarks/results/d3rlpy``. Two invocations can
 share the work: a run is locked while it runs (``run.lock`` beside its result), and the other
 invocation skips it.
 """
@@ -39,6 +41,7 @@ from typing import Any
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent / "results" / "d3rlpy"
+RECORDED = Path(__file__).resolve().parent / "recorded" / "d3rlpy"
 REPO = Path(__file__).resolve().parents[1]
 ENV_ID = "ReacherPenaltyRandomSparse-v0"
 ALGOS = {
@@ -56,7 +59,30 @@ VENV_PACKAGES = ("torch==2.13.0", "d3rlpy==2.8.1", "pymunk>=7,<8")
 
 
 def result_path(regime: str, algo: str, seed: int) -> Path:
+    """A run's result, kept in git (a few numbers: the grid resumes and its tables regenerate in a fresh checkout)."""
+    return RECORDED / f"{regime}-{algo}" / f"seed{seed}.json"
+
+
+def work_path(regime: str, algo: str, seed: int) -> Path:
+    """Where the worker writes the result, beside its lock and d3rlpy's logs (ignored by git)."""
     return ROOT / f"{regime}-{algo}" / f"seed{seed}" / "evaluation.json"
+
+
+def record_finished() -> int:
+    """Copy results finished in the work folder (by this or an earlier invocation) to :func:`result_path`.
+
+    :return: how many were copied
+    """
+    copied = 0
+    for work in ROOT.glob("*-*/seed*/evaluation.json"):
+        cell, seed = work.parent.parent.name, int(work.parent.name.removeprefix("seed"))
+        regime, algo = cell.split("-", 1)
+        target = result_path(regime, algo, seed)
+        if not target.exists():
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_text(work.read_text())
+            copied += 1
+    return copied
 
 
 def load_results(regime: str, algo: str, seeds: range) -> list[dict[str, Any]]:
@@ -170,16 +196,20 @@ def worker(demo_file: str, algo_name: str, seed: int, output: str, n_fixed: int,
 def run_one(python: Path, regime: str, algo: str, seed: int, smoke: bool) -> tuple[str, int | None, float]:
     """One worker run; ``None`` as its code when another invocation has it (running or done)."""
     name = f"{regime} {algo} seed {seed}"
-    output = result_path(regime, algo, seed) if not smoke else Path(f"/tmp/d3rlpy_smoke/{regime}-{algo}-{seed}.json")
+    output = work_path(regime, algo, seed) if not smoke else Path(f"/tmp/d3rlpy_smoke/{regime}-{algo}-{seed}.json")
     output.parent.mkdir(parents=True, exist_ok=True)
     with open(output.parent / "run.lock", "w") as lock:
         try:  # held until the run ends, released by the OS if this process dies
             fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             return name, None, 0.0
-        if output.exists() and not smoke:
+        if not smoke and (result_path(regime, algo, seed).exists() or output.exists()):
+            record_finished()
             return name, None, 0.0
-        return name, *_run_locked(python, regime, algo, seed, smoke, output)
+        code, seconds = _run_locked(python, regime, algo, seed, smoke, output)
+        if code == 0 and not smoke:
+            record_finished()
+        return name, code, seconds
 
 
 def _run_locked(python: Path, regime: str, algo: str, seed: int, smoke: bool, output: Path) -> tuple[int, float]:
@@ -250,8 +280,30 @@ def main() -> None:
     parser.add_argument("--report", action="store_true", help="print the known-good cells' table from the runs kept")
     args = parser.parse_args()
     if args.report:
-        print(known_good_report(range(1, args.seeds + 1), args.regimes))
+        from report import machine, write_section
+
+        record_finished()
+        table = known_good_report(range(1, args.seeds + 1), args.regimes)
+        write_section(
+            "d3rlpy-known-good",
+            "\n".join(
+                [
+                    "### d3rlpy with the settings known to work",
+                    "",
+                    f"`python benchmarks/d3rlpy_peer.py --seeds {args.seeds} --algos iql_known td3_plus_bc_known` "
+                    f"({machine()}), "
+                    "then `--report`. The same cells as above (the regime's demonstration file, 3000 offline steps, "
+                    "10 000 online steps, batch 640, the same evaluation episodes) with actor lr 1e-4, critic lr 1e-3 "
+                    "and tau 0.01 instead of d3rlpy's defaults (3e-4, 3e-4, 0.005): the settings the issue found to "
+                    "work for IQL, which are also this project's pre-tuning TD3 settings. Wall seconds are per run, "
+                    "two runs sharing the two cores.",
+                    "",
+                    table,
+                ]
+            ),
+        )
         return
+    record_finished()
     python = venv_python()
     prepare_demos(args.regimes)
     seeds = range(1, 2 if args.smoke else args.seeds + 1)

@@ -461,15 +461,20 @@ def test_d3rlpy_runs_are_skipped_while_another_invocation_has_them(tmp_path: Pat
 
     import d3rlpy_peer
 
-    monkeypatch.setattr(d3rlpy_peer, "ROOT", tmp_path)
-    output = d3rlpy_peer.result_path("R1", "iql", 1)
+    monkeypatch.setattr(d3rlpy_peer, "ROOT", tmp_path / "work")
+    monkeypatch.setattr(d3rlpy_peer, "RECORDED", tmp_path / "recorded")
+    output = d3rlpy_peer.work_path("R1", "iql", 1)
     output.parent.mkdir(parents=True)
     with open(output.parent / "run.lock", "w") as held:
         fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)  # the other invocation, running it
         assert d3rlpy_peer.run_one(Path("/nonexistent/python"), "R1", "iql", 1, smoke=False)[1] is None
-    output.write_text("{}")  # the other invocation finished it
+    output.write_text('{"held_out": 0.5}')  # the other invocation finished it: skipped, and its result recorded
     assert d3rlpy_peer.run_one(Path("/nonexistent/python"), "R1", "iql", 1, smoke=False)[1] is None
-    output.unlink()  # free and not done: it runs (and fails here, on the missing interpreter)
+    recorded = d3rlpy_peer.result_path("R1", "iql", 1)
+    assert recorded.read_text() == '{"held_out": 0.5}' and recorded.parent.parent == tmp_path / "recorded"
+    assert d3rlpy_peer.load_results("R1", "iql", range(1, 3)) == [{"held_out": 0.5}]
+    output.unlink()
+    recorded.unlink()  # free and not done: it runs (and fails here, on the missing interpreter)
     with pytest.raises(FileNotFoundError):
         d3rlpy_peer.run_one(Path("/nonexistent/python"), "R1", "iql", 1, smoke=False)
 
@@ -479,10 +484,11 @@ def test_d3rlpy_known_good_report(tmp_path: Path, monkeypatch: pytest.MonkeyPatc
 
     import d3rlpy_peer
 
-    monkeypatch.setattr(d3rlpy_peer, "ROOT", tmp_path)
+    monkeypatch.setattr(d3rlpy_peer, "ROOT", tmp_path / "work")
+    monkeypatch.setattr(d3rlpy_peer, "RECORDED", tmp_path)
     for seed, (held, curve) in enumerate([(0.96, [0.8, 0.92, 0.95]), (0.98, [0.91, 0.9, 0.97]), (0.90, [0.5, 0.6, 0.7])], 1):
         path = d3rlpy_peer.result_path("R2", "iql_known", seed)
-        path.parent.mkdir(parents=True)
+        path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps({"held_out": held, "curve": curve, "offline": 0.5, "wall_seconds": 100.0 * seed}))
     table = d3rlpy_peer.known_good_report(range(1, 6), ["R2"]).splitlines()
     iql = next(line for line in table if "IQL" in line)
