@@ -299,8 +299,14 @@ class IBRLCallback(BaseCallback):
     def _sync_statistics(self) -> None:
         self._policy().set_observation_statistics(self.model.get_vec_normalize_env())
 
+    def _sync_moving_statistics(self) -> None:
+        """Copy the running statistics when there are any: without observation normalisation they never change."""
+        vec_normalize = self.model.get_vec_normalize_env()
+        if vec_normalize is not None and vec_normalize.norm_obs:
+            self._policy().set_observation_statistics(vec_normalize)
+
     def _on_rollout_end(self) -> None:
-        self._sync_statistics()
+        self._sync_moving_statistics()
         policy = self._policy()
         for kind, tally in policy.ibrl_counts.items():
             if tally[1]:
@@ -308,5 +314,5 @@ class IBRLCallback(BaseCallback):
             tally[0] = tally[1] = 0
 
     def _on_step(self) -> bool:
-        self._sync_statistics()  # the running statistics moved with this step's observations
+        self._sync_moving_statistics()  # the running statistics moved with this step's observations
         return True
