@@ -57,14 +57,11 @@ def _check_model_output(output: str) -> None:
 def _read_demos(spec: str, env_id: str | None = None) -> Any:
     """The demonstrations of ``--demos``, loaded (and checked against ``env_id``) before any model is built."""
     from sb3_demos.data import minari_datasets
-    from sb3_demos.data.demos import DemoDataset
+    from sb3_demos.data.recipes import load_demos  # numpy and gymnasium only: a bad file costs no torch import
 
-    if minari_datasets.is_minari(spec):
-        dataset = minari_datasets.load_minari(minari_datasets.dataset_id_of(spec))
-    elif not Path(spec).is_file():
+    if not minari_datasets.is_minari(spec) and not Path(spec).is_file():
         raise FileNotFoundError(f"--demos: no demonstration file at {spec}; make one with `sb3-demos collect`")
-    else:
-        dataset = DemoDataset.load(spec)  # numpy and gymnasium only: a bad file costs no torch import
+    dataset = load_demos(spec)
     if env_id is not None:
         dataset.check_env_id(env_id, spec)
     return dataset

@@ -12,7 +12,6 @@ from pathlib import Path
 from typing import Any
 
 from sb3_demos.data import minari_datasets
-from sb3_demos.data.collection import COLLECTION_DEFAULTS, collect_demos
 from sb3_demos.data.demos import DemoDataset
 from sb3_demos.data.locks import exclusive
 
@@ -63,6 +62,8 @@ class DemoRecipe:
 
     def check(self, dataset: DemoDataset) -> None:
         """Raise ``ValueError`` if a cached file was made from another recipe."""
+        from sb3_demos.data.collection import COLLECTION_DEFAULTS
+
         dataset.check_env_id(self.env_id)
         recorded = dataset.metadata
         for key in ("expert", "n_episodes", "noise_std", "seed", "env_kwargs", *COLLECTION_DEFAULTS):
@@ -99,6 +100,8 @@ class DemoRecipe:
                 self.check(dataset)
                 return dataset
             settings = {k: v for k, v in asdict(self).items() if k != "path"}
+            from sb3_demos.data.collection import collect_demos  # imports SB3: only when collecting
+
             dataset = collect_demos(progress_bar=progress_bar, **settings)
             save_demos(dataset, self.path)
         print(f"saved demonstrations to {self.path}")
