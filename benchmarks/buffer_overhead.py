@@ -1,14 +1,20 @@
-"""Sampling cost of DemoReplayBuffer against SB3's ReplayBuffer (issue: demo buffer).
+"""Sampling cost and memory of DemoReplayBuffer against SB3's ReplayBuffer.
 
-    python benchmarks/buffer_overhead.py
+    python benchmarks/buffer_overhead.py [--part timing|memory|all]
 
-Both buffers hold the same number of online transitions (the DemoReplayBuffer also 21 000 demo
-transitions: 1000 episodes); batches of 256; the two are timed in alternation, best of 15
-rounds of 500 samples, so load on the machine affects both alike.
+Timing: both buffers hold the same number of online transitions (the DemoReplayBuffer also
+21 000 demo transitions: 1000 episodes); batches of 256; the two are timed in alternation, best
+of 15 rounds of 500 samples, so load on the machine affects both alike.
+
+Memory: bytes per stored transition on an ``84x84x4`` uint8 observation (Atari's frame stack),
+SB3's ``ReplayBuffer`` against ``DemoReplayBuffer`` holding 2000 online transitions plus 1000
+demonstration transitions (10 episodes of 100), with and without ``optimize_memory_usage``, for
+1 and 4 envs: every array the buffer holds, counted with ``nbytes``.
 """
 
 from __future__ import annotations
 
+import argparse
 import time
 
 import gymnasium as gym
@@ -34,7 +40,66 @@ def best_time(buffer: ReplayBuffer, batch_size: int, n_samples: int) -> float:
     return (time.perf_counter() - start) / n_samples
 
 
+def memory() -> None:
+    from gymnasium import spaces
+
+    from sb3_demos.buffers.demo_storage import nbytes
+    from sb3_demos.data.demos import DemoDataset
+
+    frame = spaces.Box(0, 255, (84, 84, 4), np.uint8)
+    action_space = spaces.Discrete(6)
+    rng = np.random.default_rng(0)
+    n_demos, length = 1000, 100
+    frames = rng.integers(0, 256, size=(n_demos + 1, 84, 84, 4), dtype=np.uint8)
+    ends = np.arange(n_demos) % length == length - 1
+    demos = DemoDataset(observations=frames[:-1], actions=rng.integers(0, 6, n_demos), rewards=np.zeros(n_demos, np.float32),
+                        next_observations=frames[1:], terminated=np.zeros(n_demos, bool), truncated=ends,
+                        episode_ids=np.arange(n_demos) // length, metadata={})  # fmt: skip
+
+    def held(buffer: ReplayBuffer) -> int:
+        fields = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
+        total = sum(nbytes(getattr(buffer, name)) for name in fields if getattr(buffer, name, None) is not None)
+        storage = getattr(buffer, "demo_storage", None)
+        return total + (storage.nbytes() if storage is not None else 0)
+
+    rows = [
+        "| optimize_memory_usage | n_envs | SB3 ReplayBuffer, bytes per transition "
+        "| DemoReplayBuffer, bytes per transition (online + demos) | ratio |",
+        "|---|---|---|---|---|",
+    ]
+    for optimize in (True, False):
+        for n_envs in (1, 4):
+            kwargs = {
+                "device": "cpu",
+                "n_envs": n_envs,
+                "optimize_memory_usage": optimize,
+                "handle_timeout_termination": not optimize,
+            }
+            sb3 = ReplayBuffer(2000, frame, action_space, **kwargs)  # type: ignore[arg-type]
+            ours = DemoReplayBuffer(2000, frame, action_space, demos=demos, **kwargs)  # type: ignore[arg-type]
+            ours.load_demos()
+            a = held(sb3) / 2000
+            b = held(ours) / (2000 + n_demos)
+            rows.append(f"| {optimize} | {n_envs} | {a:,.0f} | {b:,.0f} | {b / a:.3f} |")
+    header = (
+        f"Command: `python benchmarks/buffer_overhead.py --part memory` ({machine()}). 84x84x4 uint8 observations, "
+        "Discrete(6) actions; 2000 online transitions (SB3's arrays, the same in both), 1000 demonstration transitions "
+        "in 10 episodes of 100."
+    )
+    write_section("buffer-memory", header + "\n\n" + "\n".join(rows))
+
+
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--part", choices=["timing", "memory", "all"], default="all")
+    part = parser.parse_args().part
+    if part in ("memory", "all"):
+        memory()
+    if part in ("timing", "all"):
+        timing()
+
+
+def timing() -> None:
     env = gym.make("ReacherPenaltySparse-v0")
     demos = collect_demos("ReacherPenaltySparse-v0", n_episodes=1000, noise_std=0.1, progress_bar=False, verbose=0)
     rows = [

@@ -35,6 +35,7 @@ _PUBLIC = {
     "BCCallback": "sb3_demos.methods.bc",
     "BCRegularizerCallback": "sb3_demos.methods.bc",
     "BCResult": "sb3_demos.methods.bc",
+    "DQfDCallback": "sb3_demos.methods.dqfd",
     "DaggerResult": "sb3_demos.methods.dagger",
     "DemoBufferCallback": "sb3_demos.buffers.callbacks",
     "DemoDataset": "sb3_demos.data.demos",
@@ -98,6 +99,7 @@ __all__ = [
     "BCCallback",
     "BCRegularizerCallback",
     "BCResult",
+    "DQfDCallback",
     "DaggerResult",
     "DemoBufferCallback",
     "DemoDataset",
@@ -180,6 +182,7 @@ if TYPE_CHECKING:  # the names as type checkers and IDEs see them
     from sb3_demos.methods.bc import BCCallback, BCRegularizerCallback, BCResult, behaviour_clone
     from sb3_demos.buffers.demo_buffer import DemoReplayBuffer
     from sb3_demos.buffers.callbacks import DemoBufferCallback
+    from sb3_demos.methods.dqfd import DQfDCallback
     from sb3_demos.data.collection import collect_demos
     from sb3_demos.data.demos import DemoDataset
     from sb3_demos.data.experts import ModelExpert, load_expert

@@ -216,9 +216,9 @@ def test_invalid_arguments(kwargs: dict, error: type, match: str) -> None:
         DemoReplayBuffer(100, OBS_SPACE, ACT_SPACE, device="cpu", **arguments)
 
 
-def test_dict_observations_are_rejected() -> None:
-    space = spaces.Dict({"a": OBS_SPACE})
-    with pytest.raises(TypeError, match="supports Box, Discrete, MultiDiscrete and MultiBinary observations, got Dict"):
+def test_nested_dict_observations_are_rejected() -> None:
+    space = spaces.Dict({"a": spaces.Dict({"b": OBS_SPACE})})
+    with pytest.raises(TypeError, match=r"supports Dict observations of flat spaces; \['a'\] are not"):
         DemoReplayBuffer(100, space, ACT_SPACE, demos=make_dataset([1.0]))
 
 

@@ -110,12 +110,3 @@ def test_integer_observations_and_actions_in_the_demo_buffer(space: spaces.Space
     np.testing.assert_array_equal(buffer.demo_part("observations").reshape(observations[:-1].shape), observations[:-1])
     batch = buffer.sample(16)
     assert batch.observations.shape == (16, *buffer.obs_shape)
-
-
-def test_cloning_a_discrete_policy_is_refused_clearly(cartpole_demos: DemoDataset) -> None:
-    from stable_baselines3 import PPO
-
-    from sb3_demos.methods.bc import behaviour_clone
-
-    with pytest.raises(TypeError, match=r"behaviour_clone fits actors of Box actions; the model has Discrete\(2\)"):
-        behaviour_clone(PPO("MlpPolicy", gym.make("CartPole-v1"), n_steps=64, batch_size=64), cartpole_demos)

@@ -9,25 +9,54 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from sb3_demos.data.recipes import load_demos
 from sb3_demos.data.demos import DemoDataset, buffer_actions_and_timeouts, check_ratio
+from sb3_demos.buffers.demo_storage import DemoStorage, TwoPartSampling
 from sb3_demos.buffers.priorities import Priorities, check_priority_model, check_priority_settings, td_errors
 from sb3_demos.policies.residual_wrapper import demos_for_env
 
 
 #: the observation and action spaces SB3's ``ReplayBuffer`` stores as arrays (and this buffer takes)
 FLAT_SPACES = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary)
+#: the storage fields of SB3's ``ReplayBuffer``
+FIELDS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
 
 
-class DemoReplayBuffer(ReplayBuffer):
+def _check_spaces(observation_space: spaces.Space, action_space: spaces.Space, optimize_memory_usage: bool) -> None:
+    """``TypeError`` / ``ValueError`` for spaces ``DemoReplayBuffer`` does not store."""
+    if isinstance(observation_space, spaces.Dict):
+        nested = [key for key, space in observation_space.spaces.items() if not isinstance(space, FLAT_SPACES)]
+        if nested:
+            raise TypeError(
+                f"DemoReplayBuffer supports Dict observations of flat spaces; {nested} are not: {observation_space}"
+            )
+        if optimize_memory_usage:
+            raise ValueError(
+                "`optimize_memory_usage=True` is not supported with Dict observations (nor by SB3's DictReplayBuffer)"
+            )
+    elif not isinstance(observation_space, FLAT_SPACES):
+        raise TypeError(
+            "DemoReplayBuffer supports Box, Discrete, MultiDiscrete, MultiBinary and Dict observations, "
+            f"got {observation_space}"
+        )
+    if not isinstance(action_space, FLAT_SPACES):
+        raise TypeError(f"DemoReplayBuffer supports Box, Discrete, MultiDiscrete and MultiBinary actions, got {action_space}")
+
+
+class DemoReplayBuffer(TwoPartSampling, ReplayBuffer):
     """Replay buffer with a separate, permanent demonstration part (DDPGfD; prioritised replay as an option).
 
-    The online part is SB3's FIFO storage, unchanged. The demonstrations live in arrays of their
-    own that are never overwritten. Every batch of size ``B`` holds exactly
+    The online part is SB3's FIFO storage, unchanged (``optimize_memory_usage`` included). The
+    demonstrations live in arrays of their own that are never overwritten, stored once whatever
+    ``n_envs`` (:class:`~sb3_demos.buffers.demo_storage.DemoStorage`: one observation per
+    transition, in the observation space's dtype). Dict observations (SB3's ``DictReplayBuffer``
+    case, goal-conditioned or not) make it a :class:`DemoDictReplayBuffer`, a subclass of both.
+
+    Every batch of size ``B`` holds exactly
     ``round(ratio * B)`` demonstration transitions and ``B - round(ratio * B)`` online ones;
     the batch size stays ``B``. While the online part is empty every sample is a demonstration
     (this only happens when ``sample`` is called before any ``add``; SB3 trains after its first
@@ -43,11 +72,13 @@ class DemoReplayBuffer(ReplayBuffer):
     They are pickled with the buffer (``save_replay_buffer`` / ``rl_zoo3.train -i``).
 
     :param buffer_size: capacity of the online part
-    :param observation_space: observation space (Box, Discrete, MultiDiscrete or MultiBinary; Dict: not yet)
+    :param observation_space: observation space (Box, Discrete, MultiDiscrete, MultiBinary, or a Dict of them)
     :param action_space: action space (Box, Discrete, MultiDiscrete or MultiBinary)
     :param device: PyTorch device
     :param n_envs: number of parallel environments
-    :param optimize_memory_usage: must be ``False`` (not supported)
+    :param optimize_memory_usage: SB3's memory-efficient online part (next observations read from
+        the following row; needs ``handle_timeout_termination=False``, as in SB3; not with Dict
+        observations or ``prioritized``)
     :param handle_timeout_termination: treat time-limit ends as non-terminal, as SB3 does
     :param demos: a ``.npz`` path, ``minari:<dataset_id>``, a recipe dict (see :class:`sb3_demos.DemoRecipe`:
         collected and cached when the file is missing), or a :class:`~sb3_demos.DemoDataset`
@@ -69,6 +100,13 @@ class DemoReplayBuffer(ReplayBuffer):
     :param priority_eps_demo: added to the demonstrations' priorities on top
     """
 
+    def __new__(cls, *args: Any, **kwargs: Any) -> DemoReplayBuffer:
+        """Dict observation spaces make a :class:`DemoDictReplayBuffer` (as SB3 picks ``DictReplayBuffer``)."""
+        observation_space = args[1] if len(args) > 1 else kwargs.get("observation_space")
+        if cls is DemoReplayBuffer and isinstance(observation_space, spaces.Dict):
+            cls = DemoDictReplayBuffer
+        return super().__new__(cls)
+
     def __init__(
         self,
         buffer_size: int,
@@ -89,16 +127,9 @@ class DemoReplayBuffer(ReplayBuffer):
         priority_eps: float = 1e-3,
         priority_eps_demo: float = 0.1,
     ) -> None:
-        if not isinstance(observation_space, FLAT_SPACES):
-            raise TypeError(
-                f"DemoReplayBuffer supports Box, Discrete, MultiDiscrete and MultiBinary observations, got {observation_space}"
-            )
-        if not isinstance(action_space, FLAT_SPACES):
-            raise TypeError(
-                f"DemoReplayBuffer supports Box, Discrete, MultiDiscrete and MultiBinary actions, got {action_space}"
-            )
-        if optimize_memory_usage:
-            raise ValueError("DemoReplayBuffer does not support `optimize_memory_usage=True`")
+        _check_spaces(observation_space, action_space, optimize_memory_usage)
+        if optimize_memory_usage and prioritized:
+            raise ValueError("`optimize_memory_usage=True` is not supported with `prioritized=True`")
         if demos is None:
             raise ValueError("DemoReplayBuffer needs `demos`: a .npz path or a recipe dict")
         if not isinstance(prioritized, bool):
@@ -126,7 +157,7 @@ class DemoReplayBuffer(ReplayBuffer):
             action_space,
             device=device,
             n_envs=n_envs,
-            optimize_memory_usage=False,
+            optimize_memory_usage=optimize_memory_usage,
             handle_timeout_termination=handle_timeout_termination,
         )
         self.demos_spec = demos
@@ -142,18 +173,21 @@ class DemoReplayBuffer(ReplayBuffer):
         self.gamma = gamma
         self.n_added = 0  # env steps added to the online part
         self.n_demos = 0
+        self.demo_storage: DemoStorage | None = None
         self.demo_metadata: dict[str, Any] = {}
         self._demos_loaded = False
         self.last_n_demo_samples = 0
         self.last_demo_share = 0.0
+        #: storage rows, env columns and number of online rows of the last batch (for losses on
+        #: the same transitions, e.g. :class:`~sb3_demos.DQfDCallback`'s); not pickled
+        self.last_batch_indices: tuple[np.ndarray, np.ndarray, int] | None = None
 
     # -- demonstrations ----------------------------------------------------------------------
     def load_demos(self, env: VecEnv | None = None) -> None:
         """Load (or collect) the demonstrations now; idempotent.
 
-        They are appended as rows ``buffer_size:`` of SB3's own storage arrays (the same
-        transition in every env column), which SB3's FIFO writes never reach; one index then
-        gathers a mixed batch.
+        They are kept apart from SB3's arrays (:attr:`demo_storage`), addressed as the rows
+        ``buffer_size + j`` of a batch, which SB3's FIFO rows never reach.
 
         :param env: the training env; on a :class:`~sb3_demos.ResidualActionWrapper` env
             the demonstrations' absolute actions are converted to residual actions
@@ -164,26 +198,34 @@ class DemoReplayBuffer(ReplayBuffer):
             return
         dataset = demos_for_env(load_demos(self.demos_spec), env)
         dataset.check_spaces(self.observation_space, self.action_space)
-        if not isinstance(dataset.observations, np.ndarray) or not isinstance(dataset.next_observations, np.ndarray):
-            raise TypeError("DemoReplayBuffer needs demonstrations with array observations, got Dict observations")
         scaled_actions, timeouts = buffer_actions_and_timeouts(dataset, self.action_space, self.handle_timeout_termination)
-        demo_part = {
-            "observations": dataset.observations.reshape(-1, *self.obs_shape),
-            "next_observations": dataset.next_observations.reshape(-1, *self.obs_shape),
-            "actions": scaled_actions,
-            "rewards": dataset.rewards,
-            "dones": dataset.terminated | dataset.truncated,
-            "timeouts": timeouts,
-        }
-        for name, values in demo_part.items():
-            online = getattr(self, name)[: self.buffer_size]
-            demo = np.broadcast_to(values.astype(online.dtype)[:, None], (len(dataset), *online.shape[1:]))
-            setattr(self, name, np.concatenate((online, demo)))
+        self.demo_storage = DemoStorage(
+            observations=self._as_stored(dataset.observations),
+            next_observations=self._as_stored(dataset.next_observations),
+            actions=scaled_actions.reshape(len(dataset), self.action_dim).astype(self.actions.dtype),
+            rewards=dataset.rewards.astype(np.float32),
+            dones=(dataset.terminated | dataset.truncated).astype(np.float32),
+            timeouts=timeouts.astype(np.float32),
+        )
         self.n_demos = len(dataset)
         self.demo_metadata = dataset.metadata
         self._demos_loaded = True
         if self.prioritized:
             self.priorities = Priorities(self.buffer_size, self.n_envs, self.n_demos, *self.priority_settings)
+
+    def _as_stored(self, observations: Any) -> Any:
+        """Demonstration observations in the online part's shapes and dtypes (one row per transition)."""
+        if isinstance(self.observations, dict):
+            if not isinstance(observations, dict):
+                raise TypeError(f"the env has Dict observations, the demonstrations {type(observations).__name__} ones")
+            shapes = cast(dict[str, tuple[int, ...]], self.obs_shape)
+            return {
+                key: np.asarray(observations[key]).reshape(-1, *shapes[key]).astype(store.dtype)
+                for key, store in self.observations.items()
+            }
+        if isinstance(observations, dict):
+            raise TypeError("DemoReplayBuffer of array observations got demonstrations with Dict observations")
+        return np.asarray(observations).reshape(-1, *cast(tuple[int, ...], self.obs_shape)).astype(self.observations.dtype)
 
     def set_priority_model(self, model: BaseAlgorithm) -> None:
         """The model whose TD errors set the priorities (``prioritized``; ``DemoBufferCallback`` calls it).
@@ -197,15 +239,30 @@ class DemoReplayBuffer(ReplayBuffer):
         state = self.__dict__.copy()
         state["_priority_model"] = None  # the model is saved on its own; the callback attaches it again
         state["_last_batch"] = None
+        state["last_batch_indices"] = None
         return state
 
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        if "demo_storage" not in state:  # pickled by sb3-demos <= 0.2.0: demonstrations as rows buffer_size: of SB3's arrays
+            size, n = state["buffer_size"], state.get("n_demos", 0)
+            storage = None
+            if state.get("_demos_loaded"):
+                storage = DemoStorage(**{name: state[name][size : size + n, 0] for name in FIELDS})
+            for name in FIELDS:
+                if isinstance(state.get(name), np.ndarray):
+                    state[name] = state[name][:size].copy()
+            state["demo_storage"] = storage
+            state.setdefault("last_batch_indices", None)
+        self.__dict__.update(state)
+
     def demo_part(self, name: str) -> np.ndarray:
-        """The stored demonstrations of one field (``observations``, ``actions``, ...), env column 0.
+        """The stored demonstrations of one field (``observations``, ``actions``, ...).
 
         :param name: a storage field of SB3's ``ReplayBuffer``
-        :return: a view of the demonstration rows
+        :return: one row per demonstration transition (a dict of arrays for Dict observations)
         """
-        return getattr(self, name)[self.buffer_size : self.buffer_size + self.n_demos, 0]
+        self.load_demos()
+        return cast(DemoStorage, self.demo_storage).get(name, np.arange(self.n_demos))
 
     def current_demo_ratio(self) -> float:
         """The demo share of the next batch (after the decay schedule, if any).
@@ -255,13 +312,41 @@ class DemoReplayBuffer(ReplayBuffer):
         # uniform rows of both parts from one draw of the global generator (seeded by SB3);
         # cheaper than two np.random.randint calls, which dominate the cost of a small batch
         uniform = np.random.random(batch_size)
-        uniform[:n_online] *= online_size
+        # optimize_memory_usage: once full, row `pos` is the oldest transition, whose observation the
+        # newest next observation overwrote (SB3 skips it the same way)
+        skip_oldest = self.optimize_memory_usage and self.full
+        uniform[:n_online] *= online_size - 1 if skip_oldest else online_size
         uniform[n_online:] *= self.n_demos
         rows = uniform.astype(np.int64)
+        if skip_oldest:
+            rows[:n_online] = (rows[:n_online] + 1 + self.pos) % self.buffer_size
         rows[n_online:] += self.buffer_size
+        # env columns as SB3's ``_get_samples`` draws them (the same call), kept with the rows
+        cols = np.random.randint(0, high=self.n_envs, size=(batch_size,))
+        self.last_batch_indices = (rows, cols, n_online)
         if self.n_steps == 1:
-            return self._get_samples(rows, env=env)  # SB3's own one-step gather
-        return self._get_n_step_samples(rows, n_online, env)
+            return self._gather(rows, cols, n_online, env)  # SB3's one-step gather
+        return self._get_n_step_samples(rows, n_online, env, cols=cols)
+
+    def sample_demos(self, batch_size: int, env: VecNormalize | None = None) -> ReplayBufferSamples:
+        """A batch of demonstrations only (uniform, with replacement), with the buffer's ``n_steps``.
+
+        For training on the demonstrations before any interaction (DQfD's pre-training);
+        :attr:`last_batch_indices` describes it afterwards.
+
+        :param batch_size: transitions in the batch
+        :param env: the ``VecNormalize`` env whose statistics normalise the batch, if any
+        :return: the batch
+        """
+        self.load_demos()
+        if self.n_demos == 0:
+            raise ValueError("the demonstration part is empty")
+        rows = self.buffer_size + np.random.randint(0, self.n_demos, size=batch_size)
+        cols = np.zeros(batch_size, dtype=np.int64)
+        self.last_batch_indices = (rows, cols, 0)
+        if self.n_steps == 1:
+            return self._gather(rows, cols, 0, env)
+        return self._get_n_step_samples(rows, 0, env, cols=cols)
 
     def _prioritized_sample(self, batch_size: int, online_size: int, env: VecNormalize | None) -> ReplayBufferSamples:
         """Update the last batch's priorities from its TD errors, then draw a batch by priority."""
@@ -283,56 +368,23 @@ class DemoReplayBuffer(ReplayBuffer):
         self.last_n_demo_samples = batch_size - n_online
         self.last_demo_share = self.last_n_demo_samples / batch_size
         if self.n_steps == 1:
-            samples = self._gather(rows, cols, env)
+            samples = self._gather(rows, cols, n_online, env)
         else:
             samples = self._get_n_step_samples(rows, n_online, env, cols=cols)
         self._last_batch = (rows, cols, n_online, samples, priorities.writes[rows[:n_online]].copy())
+        self.last_batch_indices = (rows, cols, n_online)
         return samples
 
-    def _gather(self, rows: np.ndarray, cols: np.ndarray, env: VecNormalize | None) -> ReplayBufferSamples:
-        """SB3's one-step ``_get_samples`` with given env columns."""
-        dones = self.dones[rows, cols] * (1 - self.timeouts[rows, cols])
-        data = (
-            self._normalize_obs(self.observations[rows, cols, :], env),  # type: ignore[arg-type]
-            self.actions[rows, cols, :],
-            self._normalize_obs(self.next_observations[rows, cols, :], env),  # type: ignore[arg-type]
-            dones.reshape(-1, 1),
-            self._normalize_reward(self.rewards[rows, cols].reshape(-1, 1), env),
-        )
-        return ReplayBufferSamples(*tuple(map(self.to_torch, data)))  # type: ignore[arg-type]
-
     def _get_n_step_samples(
-        self, rows: np.ndarray, n_online: int, env: VecNormalize | None, cols: np.ndarray | None = None
+        self, rows: np.ndarray, n_online: int, env: VecNormalize | None, cols: np.ndarray
     ) -> ReplayBufferSamples:
-        """n-step returns, as SB3's ``NStepReplayBuffer`` computes them, on both parts.
+        """The buffer's own ``n_steps`` and ``gamma`` (set, checked in ``__init__``, whenever ``n_steps > 1``)."""
+        return self.n_step_samples(rows, cols, n_online, self.n_steps, float(self.gamma or 0.0), env)
 
-        Online windows wrap around the FIFO and stop at the newest transition; demonstration
-        windows stop at their episode's end, which always lies inside the demo rows.
-        """
-        gamma = float(self.gamma or 0.0)  # set (checked in __init__) whenever n_steps > 1
-        if cols is None:
-            cols = np.random.randint(0, self.n_envs, size=len(rows))
-        steps = np.arange(self.n_steps)
-        window = rows[:, None] + steps
-        window[:n_online] %= self.buffer_size
-        window[n_online:] = np.minimum(window[n_online:], self.buffer_size + self.n_demos - 1)
-        done_seq = self.dones[window, cols[:, None]].astype(bool)
-        timeout_seq = self.timeouts[window, cols[:, None]].astype(bool)
-        newest = (self.pos - 1) % self.buffer_size
-        timeout_seq[:n_online] |= (window[:n_online] == newest) & ~done_seq[:n_online]
-        ends = done_seq | timeout_seq
-        last = np.where(ends.any(axis=1), ends.argmax(axis=1), self.n_steps - 1)
-        mask = steps[None, :] <= last[:, None]
-        rewards = self._normalize_reward(self.rewards[window, cols[:, None]], env)
-        returns = (rewards * (gamma**steps)[None, :] * mask).sum(axis=1, keepdims=True)
-        index = np.arange(len(rows))
-        last_rows = window[index, last]
-        final_dones = done_seq[index, last] & ~timeout_seq[index, last]
-        return ReplayBufferSamples(
-            observations=self.to_torch(self._normalize_obs(self.observations[rows, cols], env)),  # type: ignore[arg-type]
-            actions=self.to_torch(self.actions[rows, cols]),
-            next_observations=self.to_torch(self._normalize_obs(self.next_observations[last_rows, cols], env)),  # type: ignore[arg-type]
-            dones=self.to_torch(final_dones[:, None].astype(np.float32)),
-            rewards=self.to_torch(returns.astype(np.float32)),
-            discounts=self.to_torch((gamma ** (last[:, None] + 1)).astype(np.float32)),
-        )
+
+class DemoDictReplayBuffer(DemoReplayBuffer, DictReplayBuffer):  # type: ignore[misc]
+    """:class:`DemoReplayBuffer` for Dict observations (SB3's ``DictReplayBuffer`` underneath).
+
+    ``DemoReplayBuffer(...)`` returns one when the observation space is a Dict, so YAMLs name
+    ``sb3_demos.DemoReplayBuffer`` for every space; the parameters are :class:`DemoReplayBuffer`'s.
+    """

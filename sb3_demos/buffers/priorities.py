@@ -17,8 +17,9 @@ TD error: ``r + discount * (1 - done) * min_i Q'_i(s', pi'(s')) - Q_1(s, a)`` wi
 actor (TD3/DDPG; SAC: its deterministic action, without the entropy term) and no target-policy
 smoothing noise. TQC (sb3-contrib): the mean of the target quantiles TQC keeps (all critics'
 quantiles of ``s'`` sorted, the top ``top_quantiles_to_drop_per_net * n_critics`` dropped) against
-the mean of all current quantiles of ``(s, a)``. Other algorithms are refused by
-:func:`check_priority_model`.
+the mean of all current quantiles of ``(s, a)``. DQN (and with it DQfD):
+``r + discount * (1 - done) * max_a' Q_target(s', a') - Q(s, a)``, the target of SB3's own
+``DQN.train``. Other algorithms are refused by :func:`check_priority_model`.
 
 No importance-sampling weights: SB3's critic losses take none, and applying them would mean
 copying ``TD3.train``. In expectation, weights ``(N P(i)) ** -beta`` are the same as sampling with
@@ -52,14 +53,16 @@ def check_priority_settings(alpha: Any, eps: Any, eps_demo: Any) -> None:
 
 
 def check_priority_model(model: BaseAlgorithm) -> None:
-    """``TypeError`` unless :func:`td_errors` knows the model's critics (DDPG, TD3, SAC, TQC).
+    """``TypeError`` unless :func:`td_errors` knows the model's critics (DDPG, TD3, SAC, TQC) or Q-network (DQN).
 
     :param model: the model that will set the priorities
     """
     policy = getattr(model, "policy", None)
+    if hasattr(policy, "q_net") and hasattr(policy, "q_net_target"):
+        return
     if not (hasattr(policy, "critic") and hasattr(policy, "critic_target") and hasattr(policy, "actor")):
         raise TypeError(
-            f"prioritized replay computes TD errors with an actor and critics (DDPG, TD3, SAC, TQC); "
+            f"prioritized replay computes TD errors with an actor and critics (DDPG, TD3, SAC, TQC) or a Q-network (DQN); "
             f"{type(model).__name__} has none"
         )
 
@@ -67,13 +70,18 @@ def check_priority_model(model: BaseAlgorithm) -> None:
 def td_errors(model: BaseAlgorithm, samples: ReplayBufferSamples) -> np.ndarray:
     """``|delta|`` of a batch under the model's current networks (see the module docstring).
 
-    :param model: DDPG, TD3, SAC or TQC
+    :param model: DDPG, TD3, SAC, TQC or DQN
     :param samples: a batch as the buffer returned it
     :return: one float64 per transition
     """
     policy: Any = model.policy
     discounts = samples.discounts if samples.discounts is not None else getattr(model, "gamma", 0.99)
     with th.no_grad():
+        if hasattr(policy, "q_net"):  # DQN
+            next_q = policy.q_net_target(samples.next_observations).max(dim=1, keepdim=True).values
+            current = th.gather(policy.q_net(samples.observations), 1, samples.actions.long())
+            target = samples.rewards + (1 - samples.dones) * discounts * next_q
+            return (target - current).abs().squeeze(1).double().cpu().numpy()
         if hasattr(policy, "actor_target"):
             next_actions = policy.actor_target(samples.next_observations)
         else:

@@ -44,7 +44,7 @@ from typing import Any, NoReturn
 from sb3_demos import __version__
 
 #: the algorithms ``bc`` and ``dagger`` build (rl_zoo3 names)
-ALGOS = ("ddpg", "td3", "sac", "tqc", "ppo", "a2c")
+ALGOS = ("ddpg", "td3", "sac", "tqc", "ppo", "a2c", "dqn")
 EXPERTS = "'ik', 'fetch', 'module:attr' (a class, factory or object with SB3's predict) or a saved SB3 model (.zip)"
 
 
@@ -187,7 +187,10 @@ def _add_model_commands(commands: Any) -> None:
     dagger.add_argument("--episodes-per-round", type=_int_at_least(1), default=25, help="episodes run and labelled per round")
     dagger.add_argument("--beta", type=_float_in(0.0, 1.0), default=0.5, help="probability of executing the expert's action")
     dagger.add_argument(
-        "--noise-std", type=_float_in(0.0), default=0.1, help="noise on the executed actions, normalised units"
+        "--noise-std",
+        type=_float_in(0.0),
+        default=None,
+        help="Gaussian noise on the executed actions, normalised units (default: 0.1 on Box actions, none on discrete ones)",
     )
     dagger.add_argument("--relabel-demos", action="store_true", help="replace the initial demos' actions by expert labels")
     dagger.add_argument("--epochs", type=_int_at_least(1), default=200, help="BC epochs per round (at most)")

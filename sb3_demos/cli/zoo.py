@@ -26,6 +26,14 @@ from sb3_demos.hyperparams import get_path
 __all__ = ["default_conf_file", "import_env_packages", "make_zoo_model"]
 
 
+#: the action space of the algorithms that take only one kind (PPO and A2C take every kind)
+ACTION_SPACES: dict[str, type[spaces.Space]] = {
+    "dqn": spaces.Discrete,
+    "qrdqn": spaces.Discrete,
+    **{algo: spaces.Box for algo in ("ddpg", "td3", "sac", "tqc", "crossq")},
+}
+
+
 def default_conf_file(algo: str) -> Path | None:
     """The shipped ``{algo}.yml``, or ``None`` if this package ships none for ``algo``.
 
@@ -106,6 +114,12 @@ def make_zoo_model(
             source = f"hyperparameters of {env_id} from {config}"
         hyperparams, manager.env_wrapper, _, manager.vec_env_wrapper = manager._preprocess_hyperparams(entry)
         env = manager.create_envs(manager.n_envs, no_log=True)
+        accepted = ACTION_SPACES.get(algo)
+        if accepted is not None and not isinstance(env.action_space, accepted):
+            env.close()
+            raise ValueError(
+                f"--algo {algo}: {algo.upper()} takes {accepted.__name__} actions; {env_id} has {env.action_space}"
+            )
         hyperparams = manager._preprocess_action_noise(hyperparams, {}, env)
     if verbose:
         print(source)

@@ -50,6 +50,7 @@ class _Episodes:
     penalty_episodes: list[bool] = field(default_factory=list)
     attempted: int = 0
     has_zones: bool = False
+    has_success: bool = False
 
 
 def _check_collection_args(n_episodes: Any, noise_std: Any, n_envs: Any) -> None:
@@ -122,6 +123,7 @@ def _record(
         record.attempted += 1
         if only_successful and "is_success" not in info:
             raise ValueError(f"{env_id} reports no `is_success` in its step info: --only-successful cannot tell success")
+        record.has_success |= "is_success" in info
         success = bool(info.get("is_success", False))
         if success or not only_successful:
             episode["episode_ids"] = [len(record.successes)] * len(episode["actions"])
@@ -213,7 +215,7 @@ def collect_demos(
     summary: dict[str, Any] = {
         "episodes": n_episodes,
         "transitions": len(columns["actions"]),
-        "success_rate": float(np.mean(record.successes)),
+        "success_rate": float(np.mean(record.successes)) if record.has_success else None,  # the env reports none
         "mean_return": float(np.mean(returns)),
         "std_return": float(np.std(returns)),
     }
@@ -240,8 +242,8 @@ def collect_demos(
     if verbose:
         print(
             f"{env_id}: {summary['episodes']} episodes, {summary['transitions']} transitions, "
-            f"success rate {summary['success_rate']:.1%} "
-            f"({f'with action noise std {noise_std:g}' if noise_std > 0 else 'without action noise'}), "
+            + (f"success rate {summary['success_rate']:.1%} " if record.has_success else "no success signal ")
+            + f"({f'with action noise std {noise_std:g}' if noise_std > 0 else 'without action noise'}), "
             f"mean return {summary['mean_return']:.1f} "
             f"+/- {summary['std_return']:.1f}"
             + (f", {summary['discarded_episodes']} unsuccessful episodes discarded" if only_successful else "")
@@ -323,4 +325,5 @@ def _merge(records: list[_Episodes]) -> _Episodes:
         merged.penalty_episodes += record.penalty_episodes
         merged.attempted += record.attempted
         merged.has_zones |= record.has_zones
+        merged.has_success |= record.has_success
     return merged

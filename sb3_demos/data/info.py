@@ -10,6 +10,12 @@ import numpy as np
 from sb3_demos.data.demos import DemoDataset
 
 
+def _success(success: Any, recorded: bool) -> str:
+    if isinstance(success, (int, float)):
+        return f"{success:.1%}"
+    return "none (the env reports no is_success)" if recorded else "not recorded"
+
+
 def _space(description: dict[str, Any] | None) -> str:
     if not description:
         return "unknown"
@@ -64,7 +70,7 @@ def describe(dataset: DemoDataset, name: str = "") -> str:
         f"  action space:       {_space(action_space)}",
         f"  episodes:           {dataset.n_episodes} ({int(ends[0])} terminated, {int(ends[1])} truncated)",
         f"  transitions:        {len(dataset)} (episode length {lengths.min()}-{lengths.max()}, mean {lengths.mean():.1f})",
-        f"  success rate:       {f'{success:.1%}' if isinstance(success, (int, float)) else 'not recorded'}",
+        f"  success rate:       {_success(success, 'success_rate' in summary)}",
         f"  return:             mean {returns.mean():.2f}, std {returns.std():.2f}, min {returns.min():.2f}, "
         f"max {returns.max():.2f}",
         f"  expert:             {metadata.get('expert', 'unknown')}",

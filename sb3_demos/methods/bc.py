@@ -13,7 +13,15 @@ What is fitted, per algorithm:
 * ``PPO`` / ``A2C``: MSE between the Gaussian mean (the deterministic action) and the
   demonstration action (in env units, or scaled if the policy squashes its output); the
   state-independent ``log_std`` is not fitted, for the same reason (and the noise-base policy
-  of :mod:`sb3_demos.policies.residual` sets its floor explicitly).
+  of :mod:`sb3_demos.policies.residual` sets its floor explicitly). Discrete, MultiDiscrete and
+  MultiBinary actions: the negative log-likelihood of the demonstrated action under the
+  policy's categorical (Bernoulli) distribution.
+* ``DQN``: the cross-entropy of the demonstrated action under the softmax of the Q-values, so
+  the greedy action becomes the demonstrated one. DQfD's large-margin loss is the other choice
+  (:class:`sb3_demos.DQfDCallback` pre-trains with it beside the TD losses); alone, it sits on a
+  plateau while the Q-values are nearly equal, long enough for early stopping to end the cloning
+  (CartPole, 3 episodes, lr 1e-3: 75% of the demonstrated actions after 32 epochs, against 96%
+  with the cross-entropy). The target network is synced after.
 
 Observations are normalised exactly as the RL actor sees them: when the model's env is a
 ``VecNormalize``, its statistics are (optionally) initialised from the demonstrations first and
@@ -31,14 +39,15 @@ from typing import Any
 import numpy as np
 import torch as th
 from gymnasium import spaces
-from stable_baselines3 import TD3
+from stable_baselines3 import DQN, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from tqdm.auto import tqdm
 
 from sb3_demos.methods.actor_critic import actor_optimizer, actor_parameters, deterministic_actions, is_off_policy, q_value
 from sb3_demos.data.recipes import load_demos
-from sb3_demos.data.demos import DemoDataset, Observations
+from sb3_demos.data.demos import DemoDataset
+from sb3_demos.methods.demo_batches import as_model_dtype, as_tensor, prepare_observations, take_rows
 from sb3_demos.policies.residual_wrapper import demos_for_env
 
 
@@ -54,64 +63,44 @@ class BCResult:
 
 
 def _targets(model: BaseAlgorithm, actions: np.ndarray) -> np.ndarray:
+    if not isinstance(model.action_space, spaces.Box):
+        return actions.astype(np.int64 if isinstance(model, DQN) else np.float32)
+    actions = actions.astype(np.float32)
     if is_off_policy(model) or getattr(model.policy, "squash_output", False):
-        return model.policy.scale_action(actions)
+        return model.policy.scale_action(actions).astype(np.float32)
     return actions
 
 
-def _take(observations: Any, rows: Any) -> Any:
-    """Rows of an array / tensor, or of every entry of a dict of them (Dict observations)."""
-    if isinstance(observations, dict):
-        return {key: value[rows] for key, value in observations.items()}
-    return observations[rows]
+def clone_loss(model: BaseAlgorithm, observations: Any, targets: th.Tensor) -> th.Tensor:
+    """The cloning loss of a minibatch (see the module docstring).
 
-
-def _float32(observations: Any) -> Any:
-    if isinstance(observations, dict):
-        return {key: np.asarray(value, dtype=np.float32) for key, value in observations.items()}
-    return np.asarray(observations, dtype=np.float32)
-
-
-def _as_tensor(observations: Any, device: th.device) -> Any:
-    if isinstance(observations, dict):
-        return {key: th.as_tensor(value, device=device) for key, value in observations.items()}
-    return th.as_tensor(observations, device=device)
-
-
-def update_vec_normalize(model: BaseAlgorithm, observations: Observations) -> None:
-    """Add raw observations to the observation statistics of the model's ``VecNormalize`` (if it normalises them).
-
-    :param model: the model whose env holds the statistics
-    :param observations: a batch of raw observations (a dict of arrays for Dict observations)
+    :param model: a supported model
+    :param observations: the minibatch's observations, as the policy sees them
+    :param targets: the demonstration actions (from :func:`_targets`)
+    :return: the scalar loss
     """
-    vec_normalize = model.get_vec_normalize_env()
-    if vec_normalize is None or not vec_normalize.norm_obs:
-        return
-    if isinstance(observations, dict):
-        for key in vec_normalize.norm_obs_keys or []:
-            vec_normalize.obs_rms[key].update(np.asarray(observations[key], dtype=np.float32))  # type: ignore[index]
-    else:
-        vec_normalize.obs_rms.update(np.asarray(observations, dtype=np.float32))  # type: ignore[union-attr]
+    if isinstance(model, DQN):
+        return th.nn.functional.cross_entropy(model.q_net(observations), targets)
+    if not isinstance(model.action_space, spaces.Box):
+        return -model.policy.get_distribution(observations).log_prob(targets).mean()  # type: ignore[operator]
+    return th.nn.functional.mse_loss(deterministic_actions(model, observations), targets)
 
 
-def prepare_observations(model: BaseAlgorithm, dataset: DemoDataset, init_vec_normalize: bool = True) -> Observations:
-    """Demonstration observations as the model's actor will see them (VecNormalize applied).
+def _batched_loss(model: BaseAlgorithm, observations: Any, targets: th.Tensor, chunk: int) -> float:
+    """The mean cloning loss over a whole set, in chunks (image observations are cast to float per chunk)."""
+    total = 0.0
+    for start in range(0, len(targets), chunk):
+        rows = slice(start, start + chunk)
+        total += clone_loss(model, take_rows(observations, rows), targets[rows]).item() * len(targets[rows])
+    return total / len(targets)
 
-    :param model: the model whose env defines the normalisation
-    :param dataset: the demonstrations (Box or Dict observations)
-    :param init_vec_normalize: first update the ``VecNormalize`` statistics with these observations
-    :return: float32 observations (a dict of arrays for Dict observations)
-    """
-    observations: Observations = _float32(dataset.observations)
-    vec_normalize = model.get_vec_normalize_env()
-    if vec_normalize is not None and vec_normalize.norm_obs:
-        if init_vec_normalize:
-            update_vec_normalize(model, observations)
-        normalized = vec_normalize.normalize_obs(observations)
-        if isinstance(normalized, dict):
-            return {key: np.asarray(value, dtype=np.float32) for key, value in normalized.items()}
-        return np.asarray(normalized, dtype=np.float32)
-    return observations
+
+def _sync_targets(model: BaseAlgorithm) -> None:
+    """Copy the cloned network into its target (TD3/DDPG: the actor's; DQN: the Q-network's)."""
+    if isinstance(model, TD3):
+        model.actor_target.load_state_dict(model.actor.state_dict())
+    if isinstance(model, DQN):
+        model.q_net_target.load_state_dict(model.q_net.state_dict())
 
 
 def _check_arguments(validation_fraction: float, **counts: int) -> None:
@@ -139,7 +128,7 @@ def behaviour_clone(
 ) -> BCResult:
     """Fit the actor of ``model`` to ``demos`` (see the module docstring) and return the losses.
 
-    :param model: a DDPG, TD3, SAC, PPO or A2C model (its env defines the spaces)
+    :param model: a DDPG, TD3, SAC, TQC, PPO, A2C or DQN model (its env defines the spaces)
     :param demos: a ``.npz`` path, ``minari:<dataset_id>``, a recipe dict or a dataset
     :param n_epochs: maximum number of passes over the training episodes
     :param batch_size: minibatch size
@@ -155,11 +144,6 @@ def behaviour_clone(
     :return: the losses per epoch and the epoch whose weights were kept
     """
     _check_arguments(n_epochs=n_epochs, batch_size=batch_size, patience=patience, validation_fraction=validation_fraction)
-    if not isinstance(model.action_space, spaces.Box):
-        raise TypeError(
-            f"behaviour_clone fits actors of Box actions; the model has {model.action_space} "
-            "(cloning discrete policies is not supported yet: the demo buffer works with DQN)"
-        )
     env = model.get_env()
     dataset = demos_for_env(load_demos(demos), env, verbose=verbose)
     dataset.check_spaces(model.observation_space, model.action_space)
@@ -167,7 +151,7 @@ def behaviour_clone(
     if spec is not None:  # same spaces, another task (a fixed target's demos on random targets) is refused
         dataset.check_env_id(spec.id, demos if isinstance(demos, (str, Path)) else None)
     observations = prepare_observations(model, dataset, init_vec_normalize)
-    targets = _targets(model, dataset.actions.astype(np.float32)).astype(np.float32)
+    targets = _targets(model, dataset.actions)
 
     rng = np.random.default_rng(seed)
     episodes = rng.permutation(dataset.n_episodes)
@@ -178,12 +162,12 @@ def behaviour_clone(
             f"no training transitions: validation_fraction={validation_fraction} holds out all {dataset.n_episodes} episodes"
         )
     device = model.device
-    train_obs = _as_tensor(_take(observations, ~validation), device)
+    train_obs = as_tensor(take_rows(observations, ~validation), device)
     train_act = th.as_tensor(targets[~validation], device=device)
-    val_obs = _as_tensor(_take(observations, validation), device)
+    val_obs = as_tensor(take_rows(observations, validation), device)
     val_act = th.as_tensor(targets[validation], device=device)
 
-    params = actor_parameters(model)
+    params = list(model.q_net.parameters()) if isinstance(model, DQN) else actor_parameters(model)
     optimizer = th.optim.Adam(params, lr=learning_rate)
     model.policy.set_training_mode(True)
     result = BCResult(n_train=len(train_act), n_validation=len(val_act))
@@ -194,7 +178,7 @@ def behaviour_clone(
         total = 0.0
         for start in range(0, len(order), batch_size):
             batch = order[start : start + batch_size]
-            loss = th.nn.functional.mse_loss(deterministic_actions(model, _take(train_obs, batch)), train_act[batch])
+            loss = clone_loss(model, take_rows(train_obs, batch), train_act[batch])
             optimizer.zero_grad()
             loss.backward()
             optimizer.step()
@@ -210,7 +194,7 @@ def behaviour_clone(
             )
         with th.no_grad():
             if n_val:
-                score = th.nn.functional.mse_loss(deterministic_actions(model, val_obs), val_act).item()
+                score = _batched_loss(model, val_obs, val_act, 4 * batch_size)
             else:
                 score = result.train_losses[-1]
         result.validation_losses.append(score)
@@ -224,8 +208,7 @@ def behaviour_clone(
     with th.no_grad():
         for parameter, best in zip(params, best_state, strict=True):
             parameter.copy_(best)
-    if isinstance(model, TD3):
-        model.actor_target.load_state_dict(model.actor.state_dict())
+    _sync_targets(model)
     model.policy.set_training_mode(False)
     if getattr(model, "_logger", None) is not None:
         model.logger.record("bc/train_loss", result.train_losses[result.best_epoch])
@@ -233,9 +216,10 @@ def behaviour_clone(
         model.logger.record("bc/best_epoch", result.best_epoch)
         model.logger.record("bc/n_epochs", len(result.train_losses))
     if verbose:
+        kind = "MSE" if isinstance(model.action_space, spaces.Box) else "NLL"
         print(
             f"behaviour cloning: {len(result.train_losses)} epochs, best epoch {result.best_epoch}, "
-            f"train MSE {result.train_losses[result.best_epoch]:.2e}, validation MSE "
+            f"train {kind} {result.train_losses[result.best_epoch]:.2e}, validation {kind} "
             f"{result.validation_losses[result.best_epoch]:.2e} ({result.n_train} / {result.n_validation} transitions)"
         )
     return result
@@ -334,11 +318,11 @@ class BCRegularizerCallback(BaseCallback):
             if all(p.grad is None for p in params) or not np.isfinite(self.alpha):
                 return  # actor frozen (pre-heating) or term off
             rows = self._rng.integers(0, self._n_demos, size=self.batch_size)
-            observations = _take(self._raw, rows)
+            observations = take_rows(self._raw, rows)
             vec_normalize = model.get_vec_normalize_env()
             if vec_normalize is not None:
                 observations = vec_normalize.normalize_obs(observations)
-            obs = _as_tensor(_float32(observations), model.device)
+            obs = as_tensor(as_model_dtype(observations), model.device)
             demo_actions = self._actions[rows]
             with th.enable_grad():
                 actions = deterministic_actions(model, obs)

@@ -7,7 +7,8 @@ action with probability ``beta(r)`` and the current policy's deterministic actio
 labels every visited state with the expert's action, adds those transitions to the data, and
 clones the actor again on everything gathered so far (continuing from its current weights, with
 :func:`~sb3_demos.behaviour_clone`). Any SB3 actor that :func:`~sb3_demos.behaviour_clone`
-fits works (TD3, DDPG, SAC, PPO, A2C; Box and Dict observations), with any expert of the
+fits works (TD3, DDPG, SAC, TQC, PPO, A2C, DQN; Box and Dict observations; any action space the
+model takes), with any expert of the
 ``predict`` protocol (:func:`~sb3_demos.load_expert`: ``ik``, ``fetch``,
 ``module:attr``, a model file). The model stays a normal SB3 model: save it and continue with
 ``rl_zoo3.train -i``.
@@ -34,8 +35,9 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from tqdm.auto import tqdm
 
-from sb3_demos.methods.bc import BCResult, behaviour_clone, update_vec_normalize
-from sb3_demos.data.demo_spaces import describe_space
+from sb3_demos.methods.bc import BCResult, behaviour_clone
+from sb3_demos.methods.demo_batches import update_vec_normalize
+from sb3_demos.data.demo_spaces import check_actions_fit, describe_space
 from sb3_demos.data.demos import (
     DemoDataset,
     Observations,
@@ -92,8 +94,10 @@ def _check_arguments(
     _check_positive_int("n_rounds", n_rounds, 0)
     _check_positive_int("n_episodes_per_round", n_episodes_per_round, 1)
     schedule = _beta_schedule(beta)
-    if isinstance(noise_std, bool) or not isinstance(noise_std, (int, float)) or not np.isfinite(noise_std) or noise_std < 0:
-        raise ValueError(f"`noise_std` must be a finite number >= 0, got {noise_std!r}")
+    if noise_std is not None and (
+        isinstance(noise_std, bool) or not isinstance(noise_std, (int, float)) or not np.isfinite(noise_std) or noise_std < 0
+    ):
+        raise ValueError(f"`noise_std` must be a finite number >= 0 or None, got {noise_std!r}")
     bc_kwargs = dict(bc_kwargs or {})
     if "seed" in bc_kwargs:
         raise ValueError("`bc_kwargs` cannot set `seed`: every round clones with `seed + round`")
@@ -107,7 +111,7 @@ def dagger(
     n_rounds: int = 6,
     n_episodes_per_round: int = 25,
     beta: float | Callable[[int], float] = 0.5,
-    noise_std: float = 0.1,
+    noise_std: float | None = None,
     expert_kwargs: dict[str, Any] | None = None,
     relabel_demos: bool = False,
     bc_kwargs: dict[str, Any] | None = None,
@@ -130,7 +134,9 @@ def dagger(
     :param noise_std: Gaussian noise added to every executed action in the rounds' rollouts, in
         normalised units (the action box mapped to [-1, 1], then clipped, as in
         :func:`~sb3_demos.collect_demos`): the visited states spread around the
-        learner's path (the labels stay noise-free)
+        learner's path (the labels stay noise-free). Box actions only; ``None``: 0.1 on Box
+        actions, none on Discrete, MultiDiscrete and MultiBinary ones (where ``noise_std > 0`` is
+        an error)
     :param expert_kwargs: keyword arguments of the expert's class
     :param relabel_demos: replace the initial demonstrations' actions (executed, noise included) by
         the expert's deterministic labels of their states, as every later round is labelled
@@ -151,8 +157,12 @@ def dagger(
         raise ValueError("DAgger needs a model with an env (model.get_env() is None)")
     if env.env_is_wrapped(ResidualActionWrapper)[0]:
         raise ValueError("DAgger on a ResidualActionWrapper env is not supported: the expert's actions are absolute")
-    if not isinstance(model.action_space, spaces.Box):
-        raise TypeError(f"DAgger needs a Box action space, the model has {model.action_space}")
+    if noise_std is None:
+        noise_std = 0.1 if isinstance(model.action_space, spaces.Box) else 0.0
+    elif noise_std > 0 and not isinstance(model.action_space, spaces.Box):
+        raise ValueError(
+            f"`noise_std` (--noise-std) is Gaussian noise on Box actions; the model has {model.action_space}: set it to 0"
+        )
     rollout = _Rollout(model, env, expert, expert_kwargs, float(noise_std), seed)
     rounds: list[DemoDataset] = []
     if demos is not None:
@@ -164,7 +174,8 @@ def dagger(
         if relabel_demos:
             initial = dataclasses.replace(initial, actions=rollout.labels(initial.observations, len(initial)))
         rounds.append(initial)
-        first_beta, fraction, success = 1.0, 1.0, float(initial.metadata.get("summary", {}).get("success_rate", np.nan))
+        recorded = initial.metadata.get("summary", {}).get("success_rate")
+        first_beta, fraction, success = 1.0, 1.0, float(recorded) if recorded is not None else float("nan")
     else:
         first_beta = 1.0
         initial, fraction, success = rollout.run(n_episodes_per_round, 1.0, 0, progress_bar)
@@ -242,27 +253,34 @@ class _Rollout:
         self.venv: VecEnv = env.venv if isinstance(env, VecNormalize) else env
         expert_env: Any = self.venv.envs[0] if hasattr(self.venv, "envs") else self.venv  # IKExpert also reads a VecEnv
         self.expert: Predictor = load_expert(expert, expert_env, expert_kwargs)
-        expert_space, space = getattr(self.expert, "action_space", None), cast(spaces.Box, model.action_space)
-        if isinstance(expert_space, spaces.Box) and (
-            expert_space.shape != space.shape
-            or not np.allclose(expert_space.low, space.low)
-            or not np.allclose(expert_space.high, space.high)
+        expert_space, space = getattr(self.expert, "action_space", None), model.action_space
+        if (
+            isinstance(expert_space, spaces.Box)
+            and isinstance(space, spaces.Box)
+            and (
+                expert_space.shape != space.shape
+                or not np.allclose(expert_space.low, space.low)
+                or not np.allclose(expert_space.high, space.high)
+            )
         ):
             raise ValueError(f"the expert's action space {expert_space} differs from the model's {model.action_space}")
         self.rng = np.random.default_rng(seed)
         self.seed = seed
 
     def labels(self, observations: Observations, n: int) -> np.ndarray:
-        """The expert's deterministic actions for a batch of ``n`` raw observations, checked and clipped to the bounds."""
-        actions = np.asarray(self.expert.predict(observations, deterministic=True)[0], dtype=np.float64)
-        space = cast(spaces.Box, self.model.action_space)  # checked in dagger()
-        if actions.shape != (n, *space.shape):
+        """The expert's deterministic actions for a batch of ``n`` raw observations, checked (Box: clipped to the bounds)."""
+        actions = np.asarray(self.expert.predict(observations, deterministic=True)[0])
+        space = self.model.action_space
+        if actions.shape != (n, *(space.shape or ())):
             raise ValueError(
                 f"the expert returned actions of shape {actions.shape[1:]}, the model's action space is {space.shape}"
             )
-        if not np.isfinite(actions).all():
+        if not np.isfinite(actions.astype(np.float64)).all():
             raise ValueError("the expert returned NaN or infinite actions")
-        return np.clip(actions, space.low, space.high).astype(space.dtype)
+        if isinstance(space, spaces.Box):
+            return np.clip(actions.astype(np.float64), space.low, space.high).astype(space.dtype)
+        check_actions_fit(actions, space)
+        return actions.astype(space.dtype)
 
     def run(self, n_episodes: int, beta: float, round_index: int, progress_bar: bool) -> tuple[DemoDataset, float, float]:
         """``n_episodes`` complete episodes (the ones still running when they are done are dropped)."""
@@ -281,7 +299,7 @@ class _Rollout:
             policy_obs = self.normalize.normalize_obs(obs) if self.normalize is not None else obs
             learner, _ = self.model.predict(policy_obs, deterministic=True)
             use_expert = self.rng.random(n_envs) < beta
-            executed = np.where(use_expert[:, None], labels, learner.reshape(labels.shape))
+            executed = np.where(use_expert.reshape(-1, *[1] * (labels.ndim - 1)), labels, learner.reshape(labels.shape))
             if self.noise_std > 0:
                 space = cast(spaces.Box, self.model.action_space)
                 scaled = scale_actions(executed, space.low, space.high) + self.rng.normal(0.0, self.noise_std, executed.shape)
@@ -325,17 +343,20 @@ def _index(observations: Observations, i: int) -> Any:
 
 
 def _episodes_dataset(episodes: list[dict[str, list[Any]]], model: BaseAlgorithm, venv: VecEnv) -> DemoDataset:
-    space = cast(spaces.Box, model.action_space)  # checked in dagger()
+    space = model.action_space
+    action_space = describe_space(space)
+    if isinstance(space, spaces.Box):
+        action_space.update(low=space.low.tolist(), high=space.high.tolist())
     spec = venv.get_attr("spec", [0])[0]
     flat = {key: [value for episode in episodes for value in episode[key]] for key in _KEYS}
     flat["episode_ids"] = [i for i, episode in enumerate(episodes) for _ in episode["actions"]]
     return DemoDataset.from_steps(
         flat,
-        space.dtype,
+        cast(Any, space.dtype),
         {
             "env_id": bare_env_id(spec.id) if spec is not None else None,
             "observation_space": describe_space(model.observation_space),
-            "action_space": {**describe_space(space), "low": space.low.tolist(), "high": space.high.tolist()},
+            "action_space": action_space,
         },
     )
 
