@@ -311,3 +311,9 @@ def test_callback_refuses_algorithm_n_steps_or_gamma_the_buffer_ignores(tmp_path
     with pytest.raises(ValueError, match=r"the algorithm has gamma=0\.9 but its DemoReplayBuffer gamma=0\.99"):
         model(1, {"n_steps": 3, "gamma": 0.99}).learn(2, callback=DemoBufferCallback())
     model(3, {"n_steps": 3, "gamma": 0.9}).learn(2, callback=DemoBufferCallback())  # consistent: trains
+
+
+def test_sb3_models_outside_tests_sb3_keep_sb3s_own_buffer() -> None:
+    from stable_baselines3.common.buffers import ReplayBuffer
+
+    assert type(SAC("MlpPolicy", "Pendulum-v1", buffer_size=100).replay_buffer) is ReplayBuffer  # tests/sb3's patch is local

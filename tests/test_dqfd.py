@@ -221,3 +221,48 @@ def test_the_dqfd_yaml_trains_saves_and_continues_with_the_demos_bitwise(repo: P
     assert loaded._n_updates == first_model._n_updates + 100  # train_freq 4, gradient_steps -1: one per env step
     action, _ = loaded.predict(gym.make("LunarLander-v3").reset(seed=0)[0], deterministic=True)
     assert 0 <= int(action) < 4
+
+
+def test_sb3_demos_bc_and_dagger_with_algo_dqn(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from sb3_demos.cli import main as cli_main
+
+    demos = tmp_path / "cartpole.npz"
+    cli_main(["collect", "--env", "CartPole-v1", "--expert", "test_discrete_spaces:cartpole_expert", "--episodes", "3",
+              "--output", str(demos), "--no-progress-bar"])  # fmt: skip
+    assert "no success signal" in capsys.readouterr().out  # CartPole reports no is_success
+    model_path = tmp_path / "bc_dqn.zip"
+    cli_main(["bc", "--algo", "dqn", "--env", "CartPole-v1", "--demos", str(demos), "--output", str(model_path),
+              "--epochs", "100", "--no-progress-bar"])  # fmt: skip
+    assert "no entry for CartPole-v1" in capsys.readouterr().out  # dqn.yml has LunarLander-v3 only: SB3's defaults
+    model = DQN.load(model_path)
+    mean_return, _ = evaluate_policy(model, gym.make("CartPole-v1"), n_eval_episodes=3, warn=False)
+    assert mean_return > 400
+    dagger_path = tmp_path / "dagger_dqn.zip"
+    cli_main(["dagger", "--algo", "dqn", "--env", "CartPole-v1", "--expert", "test_discrete_spaces:cartpole_expert",
+              "--rounds", "1", "--episodes-per-round", "2", "--epochs", "20", "--output", str(dagger_path),
+              "--no-progress-bar"])  # fmt: skip
+    assert "DAgger-trained dqn model" in capsys.readouterr().out and DQN.load(dagger_path).num_timesteps == 0
+
+
+def test_dqfd_for_qrdqn_pretrains_on_the_quantiles_and_trains(cartpole_demos: DemoDataset) -> None:
+    from sb3_contrib import QRDQN
+
+    model = QRDQN("MlpPolicy", gym.make("CartPole-v1"), seed=0, learning_rate=1e-3, learning_starts=100, batch_size=64,
+                  train_freq=4, target_update_interval=100, policy_kwargs={"net_arch": [64, 64], "n_quantiles": 10},
+                  replay_buffer_class=DemoReplayBuffer,
+                  replay_buffer_kwargs={"demos": cartpole_demos, "demo_ratio": None, "prioritized": True})  # fmt: skip
+    callback = DQfDCallback(pretrain_steps=1500, n_steps=3)
+
+    def agreement() -> float:
+        greedy = model.quantile_net(th.as_tensor(cartpole_demos.observations)).mean(dim=1).argmax(1).numpy()
+        return float((greedy == cartpole_demos.actions).mean())
+
+    untrained = agreement()
+    model.learn(1, callback=[DemoBufferCallback(), callback])
+    assert agreement() > max(0.7, untrained + 0.15)  # the greedy action of the quantiles' mean follows the demos
+    before = [p.detach().clone() for p in model.quantile_net.parameters()]
+    model.learn(300, callback=[DemoBufferCallback(), callback], reset_num_timesteps=False)
+    assert set(callback.last_losses) == {"margin_loss", "n_step_loss", "l2"} and callback.last_losses["n_step_loss"] > 0
+    assert not all(th.equal(a, b) for a, b in zip(before, model.quantile_net.parameters(), strict=True))
+    buffer = model.replay_buffer
+    assert isinstance(buffer, DemoReplayBuffer) and buffer.priorities is not None and buffer.priorities.max_priority > 1.001

@@ -15,6 +15,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from sb3_demos.data.recipes import load_demos
 from sb3_demos.data.demos import DemoDataset, buffer_actions_and_timeouts, check_ratio
+from sb3_demos.data.env_layout import demos_for_space
 from sb3_demos.buffers.demo_storage import DemoStorage, TwoPartSampling
 from sb3_demos.buffers.priorities import Priorities, check_priority_model, check_priority_settings, td_errors
 from sb3_demos.policies.residual_wrapper import demos_for_env
@@ -197,7 +198,17 @@ class DemoReplayBuffer(TwoPartSampling, ReplayBuffer):
         if self._demos_loaded:
             return
         dataset = demos_for_env(load_demos(self.demos_spec), env)
-        dataset.check_spaces(self.observation_space, self.action_space)
+        if env is None:  # no env to read the wrappers from: channel-last images transposed by the spaces alone
+            dataset = demos_for_space(dataset, self.observation_space)
+        try:
+            dataset.check_spaces(self.observation_space, self.action_space)
+        except ValueError as error:
+            if env is None and "observations have shape" in str(error):
+                raise ValueError(
+                    f"{error} (behind VecFrameStack, add sb3_demos.DemoBufferCallback to the callbacks: it lays the "
+                    "demonstrations out as the wrapped env shows them)"
+                ) from None
+            raise
         scaled_actions, timeouts = buffer_actions_and_timeouts(dataset, self.action_space, self.handle_timeout_termination)
         self.demo_storage = DemoStorage(
             observations=self._as_stored(dataset.observations),
@@ -327,6 +338,19 @@ class DemoReplayBuffer(TwoPartSampling, ReplayBuffer):
         if self.n_steps == 1:
             return self._gather(rows, cols, n_online, env)  # SB3's one-step gather
         return self._get_n_step_samples(rows, n_online, env, cols=cols)
+
+    def _get_samples(self, batch_inds: np.ndarray, env: VecNormalize | None = None) -> ReplayBufferSamples:  # type: ignore[override]
+        """SB3's gather of given online rows (random env columns), with n-step returns when ``n_steps > 1``.
+
+        :param batch_inds: online rows
+        :param env: the ``VecNormalize`` env whose statistics normalise the batch, if any
+        :return: the batch
+        """
+        rows = np.asarray(batch_inds, dtype=np.int64)
+        cols = np.random.randint(0, high=self.n_envs, size=(len(rows),))
+        if self.n_steps == 1:
+            return self._gather(rows, cols, len(rows), env)
+        return self._get_n_step_samples(rows, len(rows), env, cols=cols)
 
     def sample_demos(self, batch_size: int, env: VecNormalize | None = None) -> ReplayBufferSamples:
         """A batch of demonstrations only (uniform, with replacement), with the buffer's ``n_steps``.

@@ -33,15 +33,16 @@ class DemoHerReplayBuffer(HerReplayBuffer):
     samples (the same fraction HER relabels online) gets a ``future`` goal: the achieved goal of
     a later step of the same demonstration episode, with the reward recomputed by the env's
     ``compute_reward``. Demonstrations are stored as the Box buffer stores them: observations
-    raw (a ``VecNormalize`` env normalises them at sample time), actions scaled to [-1, 1] as SB3
-    scales agent actions, time-limit ends as timeouts. They are loaded lazily (first ``add`` or
-    ``sample``, or :meth:`load_demos`), so ``Model.load`` and ``rl_zoo3.enjoy`` need no file, and
-    are pickled with the buffer (``save_replay_buffer``, ``rl_zoo3.train -i``). The class name
-    contains ``HerReplayBuffer``, which is how ``rl_zoo3.enjoy`` knows to pass it the env.
+    raw (a ``VecNormalize`` env normalises them at sample time), Box actions scaled to [-1, 1] as
+    SB3 scales agent actions (discrete ones as the integers), time-limit ends as timeouts. They
+    are loaded lazily (first ``add`` or ``sample``, or :meth:`load_demos`), so ``Model.load`` and
+    ``rl_zoo3.enjoy`` need no file, and are pickled with the buffer (``save_replay_buffer``,
+    ``rl_zoo3.train -i``). The class name contains ``HerReplayBuffer``, which is how
+    ``rl_zoo3.enjoy`` knows to pass it the env.
 
     :param buffer_size: capacity of the online part
     :param observation_space: Dict space with ``observation``, ``achieved_goal``, ``desired_goal``
-    :param action_space: Box action space
+    :param action_space: Box (stored scaled to [-1, 1]), Discrete, MultiDiscrete or MultiBinary (the integers)
     :param env: the training env (SB3 passes it to ``HerReplayBuffer`` subclasses)
     :param device: PyTorch device
     :param n_envs: number of parallel environments
@@ -78,8 +79,10 @@ class DemoHerReplayBuffer(HerReplayBuffer):
                 f"DemoHerReplayBuffer needs a goal-conditioned env (Dict observations with keys {GOAL_KEYS}), "
                 f"got {observation_space}"
             )
-        if not isinstance(action_space, spaces.Box):
-            raise TypeError(f"DemoHerReplayBuffer supports Box action spaces, got {action_space}")
+        if not isinstance(action_space, (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary)):
+            raise TypeError(
+                f"DemoHerReplayBuffer supports Box, Discrete, MultiDiscrete and MultiBinary action spaces, got {action_space}"
+            )
         if demos is None:
             raise ValueError("DemoHerReplayBuffer needs `demos`: a .npz path or a recipe dict")
         check_ratio("demo_ratio", demo_ratio)
@@ -132,7 +135,7 @@ class DemoHerReplayBuffer(HerReplayBuffer):
         dtypes = {key: self.observations[key].dtype for key in self.observations}  # SB3's storage dtypes
         self.demo_observations = {key: dataset.observations[key].astype(dtypes[key]) for key in dtypes}
         self.demo_next_observations = {key: dataset.next_observations[key].astype(dtypes[key]) for key in dtypes}
-        self.demo_actions = actions.astype(np.float32)
+        self.demo_actions = actions.reshape(len(dataset), self.action_dim).astype(self.actions.dtype)  # SB3's dtype
         self.demo_rewards = dataset.rewards.astype(np.float32)
         self.demo_dones = ((dataset.terminated | dataset.truncated) & ~timeouts).astype(np.float32)
         starts = np.flatnonzero(np.r_[True, np.diff(dataset.episode_ids) != 0])

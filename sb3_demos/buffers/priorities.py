@@ -19,7 +19,7 @@ smoothing noise. TQC (sb3-contrib): the mean of the target quantiles TQC keeps (
 quantiles of ``s'`` sorted, the top ``top_quantiles_to_drop_per_net * n_critics`` dropped) against
 the mean of all current quantiles of ``(s, a)``. DQN (and with it DQfD):
 ``r + discount * (1 - done) * max_a' Q_target(s', a') - Q(s, a)``, the target of SB3's own
-``DQN.train``. Other algorithms are refused by :func:`check_priority_model`.
+``DQN.train``; QR-DQN: the same with the quantiles' means. Other algorithms are refused by :func:`check_priority_model`.
 
 No importance-sampling weights: SB3's critic losses take none, and applying them would mean
 copying ``TD3.train``. In expectation, weights ``(N P(i)) ** -beta`` are the same as sampling with
@@ -58,7 +58,7 @@ def check_priority_model(model: BaseAlgorithm) -> None:
     :param model: the model that will set the priorities
     """
     policy = getattr(model, "policy", None)
-    if hasattr(policy, "q_net") and hasattr(policy, "q_net_target"):
+    if (hasattr(policy, "q_net") and hasattr(policy, "q_net_target")) or hasattr(policy, "quantile_net"):
         return
     if not (hasattr(policy, "critic") and hasattr(policy, "critic_target") and hasattr(policy, "actor")):
         raise TypeError(
@@ -77,6 +77,11 @@ def td_errors(model: BaseAlgorithm, samples: ReplayBufferSamples) -> np.ndarray:
     policy: Any = model.policy
     discounts = samples.discounts if samples.discounts is not None else getattr(model, "gamma", 0.99)
     with th.no_grad():
+        if hasattr(policy, "quantile_net"):  # QR-DQN: TD error of the quantiles' mean, target network's greedy action
+            next_q = policy.quantile_net_target(samples.next_observations).mean(dim=1).max(dim=1, keepdim=True).values
+            current = th.gather(policy.quantile_net(samples.observations).mean(dim=1), 1, samples.actions.long())
+            target = samples.rewards + (1 - samples.dones) * discounts * next_q
+            return (target - current).abs().squeeze(1).double().cpu().numpy()
         if hasattr(policy, "q_net"):  # DQN
             next_q = policy.q_net_target(samples.next_observations).max(dim=1, keepdim=True).values
             current = th.gather(policy.q_net(samples.observations), 1, samples.actions.long())

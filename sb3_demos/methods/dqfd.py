@@ -1,6 +1,6 @@
-"""DQfD (Hester et al., 2018) for SB3's DQN: the large-margin loss, n-step returns, L2 and pre-training.
+"""DQfD (Hester et al., 2018) for SB3's DQN and sb3-contrib's QR-DQN: the large-margin loss, n-step returns, L2, pre-training.
 
-SB3's ``DQN.train`` is left unchanged: it computes the one-step Huber TD loss on a batch of a
+SB3's ``DQN.train`` (QR-DQN's ``train``) is left unchanged: it computes the one-step Huber TD loss on a batch of a
 :class:`~sb3_demos.DemoReplayBuffer` (demonstrations in every batch, at a fixed ratio or by
 priority with a demonstration bonus, :mod:`sb3_demos.buffers.priorities`), backpropagates it and
 clips the gradient to ``max_grad_norm``. :class:`DQfDCallback` registers a step pre-hook on the
@@ -16,6 +16,11 @@ drew), the gradient of DQfD's other terms::
   ``l(a_E, a) = margin`` for ``a != a_E`` and 0 for ``a_E``, averaged over the batch's
   demonstration transitions (0 when the batch has none);
 * the L2 penalty on the Q-network's weights and biases.
+
+QR-DQN (sb3-contrib): ``Q(s, a)`` is the mean of the quantiles (the margin loss and the greedy
+action), and the n-step loss is QR-DQN's own quantile Huber loss against the n-step target
+quantiles ``R_n + gamma^n * Z_target(s_(t+n), a*)``, ``a*`` the target network's greedy action,
+as QR-DQN's one-step target is built.
 
 The gradient of the sum (the clipped TD gradient plus these) is then clipped to ``max_grad_norm``
 again, so no step is longer than DQN allows; DQfD's own loss clips nothing. Pre-training runs
@@ -39,6 +44,27 @@ from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.utils import polyak_update
 
 from sb3_demos.buffers.demo_buffer import DemoReplayBuffer
+
+
+def _qrdqn_class() -> type | None:
+    try:
+        from sb3_contrib import QRDQN
+    except ImportError:  # pragma: no cover - sb3-contrib comes with rl_zoo3
+        return None
+    return QRDQN
+
+
+def is_quantile_model(model: Any) -> bool:
+    """Whether ``model`` is sb3-contrib's QR-DQN (quantile network) rather than DQN."""
+    qrdqn = _qrdqn_class()
+    return qrdqn is not None and isinstance(model, qrdqn)
+
+
+def value_network(model: Any, target: bool = False) -> th.nn.Module:
+    """DQN's ``q_net`` (``q_net_target``), QR-DQN's ``quantile_net`` (``quantile_net_target``)."""
+    if is_quantile_model(model):
+        return model.quantile_net_target if target else model.quantile_net
+    return model.q_net_target if target else model.q_net
 
 
 def margin_loss(q_values: th.Tensor, demo_actions: th.Tensor, margin: float) -> th.Tensor:
@@ -73,6 +99,8 @@ class DQfDCallback(BaseCallback):
     pre-training ``train/dqfd_pretrain_loss`` (the mean of the last 100 steps' total loss).
     Put :class:`~sb3_demos.DemoBufferCallback` before it in the callback list (it loads the
     demonstrations, checks their env id and attaches the model to a prioritised buffer).
+
+    For DQN and QR-DQN (sb3-contrib) with Discrete actions.
 
     :param margin: ``l(a_E, a)`` for actions other than the demonstrated one (the paper's 0.8)
     :param lambda_margin: weight of the large-margin loss (the paper's 1.0)
@@ -116,9 +144,9 @@ class DQfDCallback(BaseCallback):
         self._hook: Any = None
 
     # -- the losses --------------------------------------------------------------------------
-    def _dqn(self) -> DQN:
-        if not isinstance(self.model, DQN):
-            raise TypeError(f"DQfDCallback needs a DQN model, got {type(self.model).__name__}")
+    def _dqn(self) -> Any:
+        if not isinstance(self.model, DQN) and not is_quantile_model(self.model):
+            raise TypeError(f"DQfDCallback needs a DQN or QR-DQN model, got {type(self.model).__name__}")
         return self.model
 
     def _buffer(self) -> DemoReplayBuffer:
@@ -142,15 +170,16 @@ class DQfDCallback(BaseCallback):
         rows, cols, n_online = buffer.last_batch_indices
         env = model._vec_normalize_env
         samples = buffer.n_step_samples(rows, cols, n_online, self.n_steps, model.gamma, env)
-        q_values = model.q_net(samples.observations)
-        taken = th.gather(q_values, 1, samples.actions.long())
-        n_step = F.smooth_l1_loss(taken, self._targets(model, samples))
+        net = value_network(model)
+        values = net(samples.observations)  # DQN: (batch, n_actions); QR-DQN: (batch, n_quantiles, n_actions)
+        n_step = self._td_loss(model, values, samples)
+        q_values = values.mean(dim=1) if values.dim() == 3 else values
         margin = margin_loss(q_values[n_online:], samples.actions[n_online:], self.margin)
-        l2 = sum((p**2).sum() for p in model.q_net.parameters())
+        l2 = sum((p**2).sum() for p in net.parameters())
         loss = self.lambda_n_step * n_step + self.lambda_margin * margin + self.l2_coef * l2
         if with_td:
             one_step = buffer.n_step_samples(rows, cols, n_online, 1, model.gamma, env)
-            loss = loss + F.smooth_l1_loss(taken, self._targets(model, one_step))
+            loss = loss + self._td_loss(model, values, one_step)
         self.last_losses = {
             "margin_loss": margin.item(),
             "n_step_loss": n_step.item(),
@@ -159,14 +188,29 @@ class DQfDCallback(BaseCallback):
         return cast(th.Tensor, loss)
 
     @staticmethod
-    def _targets(model: DQN, samples: ReplayBufferSamples) -> th.Tensor:
+    def _td_loss(model: Any, values: th.Tensor, samples: ReplayBufferSamples) -> th.Tensor:
+        """The algorithm's own TD loss of ``values`` against the (n-step) target of ``samples``."""
+        discounts = cast(th.Tensor, samples.discounts)
         with th.no_grad():
-            next_q = model.q_net_target(samples.next_observations).max(dim=1).values.reshape(-1, 1)
-            return samples.rewards + (1 - samples.dones) * cast(th.Tensor, samples.discounts) * next_q
+            next_values = value_network(model, target=True)(samples.next_observations)
+            if values.dim() == 3:  # QR-DQN: the target network's greedy action, by its mean
+                greedy = next_values.mean(dim=1, keepdim=True).argmax(dim=2, keepdim=True)
+                next_quantiles = next_values.gather(2, greedy.expand(-1, next_values.shape[1], 1)).squeeze(2)
+                target = samples.rewards + (1 - samples.dones) * discounts * next_quantiles
+            else:
+                next_q = next_values.max(dim=1).values.reshape(-1, 1)
+                target = samples.rewards + (1 - samples.dones) * discounts * next_q
+        if values.dim() == 3:
+            from sb3_contrib.common.utils import quantile_huber_loss
+
+            actions = samples.actions[..., None].long().expand(-1, values.shape[1], 1)
+            current = th.gather(values, 2, actions).squeeze(2)
+            return quantile_huber_loss(current, target, sum_over_quantiles=True)
+        return F.smooth_l1_loss(th.gather(values, 1, samples.actions.long()), target)
 
     def _add_extra_gradient(self, optimizer: th.optim.Optimizer, args: Any, kwargs: Any) -> None:
         model = self._dqn()
-        params = list(model.q_net.parameters())
+        params = list(value_network(model).parameters())
         with th.enable_grad():
             grads = th.autograd.grad(self.extra_loss(), params, allow_unused=True)
         for parameter, grad in zip(params, grads, strict=True):
@@ -176,7 +220,8 @@ class DQfDCallback(BaseCallback):
                 parameter.grad = grad.clone()
             else:
                 parameter.grad.add_(grad)
-        th.nn.utils.clip_grad_norm_(params, model.max_grad_norm)
+        if model.max_grad_norm is not None:
+            th.nn.utils.clip_grad_norm_(params, model.max_grad_norm)
 
     # -- the callback ------------------------------------------------------------------------
     def _on_training_start(self) -> None:
@@ -193,9 +238,9 @@ class DQfDCallback(BaseCallback):
             self._pretrain(model, buffer)
         self._hook = model.policy.optimizer.register_step_pre_hook(self._add_extra_gradient)
 
-    def _pretrain(self, model: DQN, buffer: DemoReplayBuffer) -> None:
+    def _pretrain(self, model: Any, buffer: DemoReplayBuffer) -> None:
         batch_size = self.pretrain_batch_size or model.batch_size
-        params = list(model.q_net.parameters())
+        params = list(value_network(model).parameters())
         model.policy.set_training_mode(True)
         losses = []
         for step in range(1, self.pretrain_steps + 1):
@@ -203,11 +248,12 @@ class DQfDCallback(BaseCallback):
             loss = self.extra_loss(with_td=True)
             model.policy.optimizer.zero_grad()
             loss.backward()
-            th.nn.utils.clip_grad_norm_(params, model.max_grad_norm)
+            if model.max_grad_norm is not None:
+                th.nn.utils.clip_grad_norm_(params, model.max_grad_norm)
             model.policy.optimizer.step()
             losses.append(float(loss.detach()))
             if step % model.target_update_interval == 0:
-                polyak_update(model.q_net.parameters(), model.q_net_target.parameters(), model.tau)
+                polyak_update(value_network(model).parameters(), value_network(model, target=True).parameters(), model.tau)
                 polyak_update(model.batch_norm_stats, model.batch_norm_stats_target, 1.0)
         model.policy.set_training_mode(False)
         self.pretrain_losses = losses

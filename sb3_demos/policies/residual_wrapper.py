@@ -12,6 +12,7 @@ from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_demos.data.demos import DemoDataset
+from sb3_demos.data.env_layout import demos_for_wrappers
 from sb3_demos.data.experts import Predictor, load_expert
 
 
@@ -121,7 +122,8 @@ class ResidualActionWrapper(gym.Wrapper):
 
 
 def demos_for_env(dataset: DemoDataset, env: VecEnv | None, verbose: int = 1) -> DemoDataset:
-    """The demonstrations as the agent of ``env`` acts: residual actions on a :class:`ResidualActionWrapper` env.
+    """The demonstrations as the agent of ``env`` acts and sees: residual actions on a :class:`ResidualActionWrapper`
+    env; observations laid out as ``VecFrameStack`` / ``VecTransposeImage`` show them (:mod:`sb3_demos.data.env_layout`).
 
     Unchanged when ``env`` is ``None``, is not wrapped, or the dataset already holds residual
     actions (its metadata has ``residual``). Otherwise a copy whose actions are converted by the
@@ -135,7 +137,7 @@ def demos_for_env(dataset: DemoDataset, env: VecEnv | None, verbose: int = 1) ->
     :return: the dataset to use
     """
     if env is None or "residual" in dataset.metadata or not env.env_is_wrapped(ResidualActionWrapper)[0]:
-        return dataset
+        return demos_for_wrappers(dataset, env)
     if env.get_attr("observe_base_action", [0])[0]:
         raise ValueError(
             "demonstrations cannot be used on a ResidualActionWrapper with observe_base_action=True (the observation changes)"
@@ -148,4 +150,4 @@ def demos_for_env(dataset: DemoDataset, env: VecEnv | None, verbose: int = 1) ->
             f"{n_clipped} of {len(dataset)} transitions clipped to the residual range"
         )
     metadata = {**dataset.metadata, "residual": {"base": base, "residual_scale": scale, "n_clipped": n_clipped}}
-    return dataclasses.replace(dataset, actions=actions, metadata=metadata)
+    return demos_for_wrappers(dataclasses.replace(dataset, actions=actions, metadata=metadata), env)
