@@ -1,4 +1,4 @@
-"""Env steps per second against Gymnasium's MuJoCo Reacher-v5, and IK expert predict time.
+"""Env steps per second against Gymnasium's MuJoCo Reacher-v5 (state and pixel ids), and IK expert predict time.
 
     python benchmarks/env_speed.py --steps 50000
 
@@ -58,6 +58,12 @@ def main() -> None:
             steps_per_second("ReacherPenalty-v0", args.steps, penalty_on="arm") for _ in range(args.repeats)
         ),
         "ReacherPenaltyGoal-v0": max(steps_per_second("ReacherPenaltyGoal-v0", args.steps) for _ in range(args.repeats)),
+        "ReacherPenaltyPixels-v0 (64x64x3 uint8)": max(
+            steps_per_second("ReacherPenaltyPixels-v0", args.steps) for _ in range(args.repeats)
+        ),
+        "ReacherPenaltyPixels-v0, image_size=96": max(
+            steps_per_second("ReacherPenaltyPixels-v0", args.steps, image_size=96) for _ in range(args.repeats)
+        ),
     }
     mujoco = max(steps_per_second("Reacher-v5", args.steps) for _ in range(args.repeats))
     rows = ["| env | steps/s | ratio to Reacher-v5 |", "|---|---|---|", f"| `Reacher-v5` (MuJoCo) | {mujoco:,.0f} | 1.00 |"]

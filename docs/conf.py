@@ -36,6 +36,7 @@ html_title = f"sb3-demos {release}"
 ENV_CLASSES = {
     "sb3_demos_envs.reacher_penalty.ReacherPenaltyEnv": "reacher_penalty",
     "sb3_demos_envs.reacher_penalty_goal.ReacherPenaltyGoalEnv": "reacher_penalty_goal",
+    "sb3_demos_envs.reacher_penalty_pixels.ReacherPenaltyPixelsEnv": "reacher_penalty_pixels",
 }
 
 

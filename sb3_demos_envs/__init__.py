@@ -20,6 +20,7 @@ from sb3_demos_envs.fetch_experts import FetchPickAndPlaceExpert, FetchPushExper
 from sb3_demos_envs.layout import ArenaLayout
 from sb3_demos_envs.reacher_penalty import ReacherPenaltyEnv
 from sb3_demos_envs.reacher_penalty_goal import ReacherPenaltyGoalEnv
+from sb3_demos_envs.reacher_penalty_pixels import ReacherPenaltyPixelsEnv
 
 __version__ = "0.1.0"
 
@@ -28,6 +29,7 @@ MAX_EPISODE_STEPS = 21
 
 _ENTRY = "sb3_demos_envs.reacher_penalty:ReacherPenaltyEnv"
 _GOAL_ENTRY = "sb3_demos_envs.reacher_penalty_goal:ReacherPenaltyGoalEnv"
+_PIXELS_ENTRY = "sb3_demos_envs.reacher_penalty_pixels:ReacherPenaltyPixelsEnv"
 
 _SPECS: dict[str, tuple[str, dict[str, object]]] = {
     "ReacherPenalty-v0": (_ENTRY, {"reward_type": "dense"}),
@@ -35,6 +37,8 @@ _SPECS: dict[str, tuple[str, dict[str, object]]] = {
     "ReacherPenaltyRandom-v0": (_ENTRY, {"reward_type": "dense", "target": None}),
     "ReacherPenaltyRandomSparse-v0": (_ENTRY, {"reward_type": "sparse", "target": None}),
     "ReacherPenaltyGoal-v0": (_GOAL_ENTRY, {"reward_type": "sparse", "target": None}),
+    "ReacherPenaltyPixels-v0": (_PIXELS_ENTRY, {"reward_type": "sparse"}),
+    "ReacherPenaltyRandomPixels-v0": (_PIXELS_ENTRY, {"reward_type": "sparse", "target": None}),
 }
 
 #: Every registered environment id.
@@ -54,5 +58,6 @@ __all__ = [
     "IKExpert",
     "ReacherPenaltyEnv",
     "ReacherPenaltyGoalEnv",
+    "ReacherPenaltyPixelsEnv",
     "make_fetch_expert",
 ]

@@ -16,7 +16,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import SubprocVecEnv
 
 import sb3_demos_envs
-from sb3_demos_envs import ENV_IDS, ReacherPenaltyEnv, ReacherPenaltyGoalEnv
+from sb3_demos_envs import ENV_IDS, ReacherPenaltyEnv, ReacherPenaltyGoalEnv, ReacherPenaltyPixelsEnv
 from sb3_demos_envs.kinematics import forward_kinematics
 
 START_TIP = (500.0, 940.0)
@@ -29,6 +29,8 @@ def test_ids_registered() -> None:
         "ReacherPenaltyRandom-v0",
         "ReacherPenaltyRandomSparse-v0",
         "ReacherPenaltyGoal-v0",
+        "ReacherPenaltyPixels-v0",
+        "ReacherPenaltyRandomPixels-v0",
     }
     for env_id in ENV_IDS:
         spec = gym.spec(env_id)
@@ -297,7 +299,7 @@ def test_rendering_without_pygame_names_the_extra(monkeypatch: pytest.MonkeyPatc
         env.render()
 
 
-@pytest.mark.parametrize("env_class", [ReacherPenaltyEnv, ReacherPenaltyGoalEnv])
+@pytest.mark.parametrize("env_class", [ReacherPenaltyEnv, ReacherPenaltyGoalEnv, ReacherPenaltyPixelsEnv])
 def test_arguments_table_matches_signature(env_class: type) -> None:
     doc = inspect.getdoc(env_class) or ""
     for section in (
