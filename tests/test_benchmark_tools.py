@@ -528,3 +528,33 @@ def test_no_import_cycle_among_the_benchmark_scripts() -> None:
     for name in sorted(graph):
         visit(name, [])
     assert "regimes" in graph["d3rlpy_peer"] and "beyond_ddpgfd" not in graph["d3rlpy_peer"]
+
+
+def test_lunar_lander_report(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import json
+
+    import lunar_lander
+
+    monkeypatch.setattr(lunar_lander, "RECORDED", tmp_path)
+    monkeypatch.setattr(lunar_lander, "RESULTS", tmp_path / "absent")
+    steps = list(range(2500, 100_001, 2500))
+    curves = {
+        "dqfd": [[250.0] * 40, [150.0, 180.0, 210.0, 230.0, 190.0] + [230.0] * 35],  # seed 2: 200 at 7500, 190 at 12 500
+        "dqn": [[-100.0] * 39 + [220.0]],
+    }
+    for label, runs in curves.items():
+        for seed, returns in enumerate(runs, 1):
+            path = tmp_path / label / f"seed{seed}.json"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps({"timesteps": steps, "returns": returns, "wall_seconds": 600.0}))
+    (tmp_path / "bc").mkdir()
+    (tmp_path / "bc" / "seed1.json").write_text(json.dumps({"returns": [250.0, 150.0], "n_epochs": 30, "wall_seconds": 10.0}))
+    text = lunar_lander.report(range(1, 6))
+    dqfd = next(line for line in text.splitlines() if line.startswith("| DQfD"))
+    # at 10k: seeds 250 and 230 (mean 240, min 230); both >= 200 by 20k; only seed 1 never below 200 after 10k
+    # (seed 2: 190 at 12 500); first >= 200: 2500 and 7500 -> median 5000
+    assert "| 2 of 5 | 240; 230 | 240; 230 |" in dqfd and "| 2/2 | 1/2 | 5000 (2/2) | 10.0 min |" in dqfd
+    dqn = next(line for line in text.splitlines() if line.startswith("| DQN"))
+    assert "| 1 of 5 |" in dqn and "| 0/1 | 0/1 | 100000 (1/1) |" in dqn
+    assert "BC alone (no env step; 20 evaluation episodes per seed, 1 seeds): mean return 200 " in text
+    assert "50% of the episodes >= 200" in text
