@@ -19,7 +19,8 @@ smoothing noise. TQC (sb3-contrib): the mean of the target quantiles TQC keeps (
 quantiles of ``s'`` sorted, the top ``top_quantiles_to_drop_per_net * n_critics`` dropped) against
 the mean of all current quantiles of ``(s, a)``. DQN (and with it DQfD):
 ``r + discount * (1 - done) * max_a' Q_target(s', a') - Q(s, a)``, the target of SB3's own
-``DQN.train``; QR-DQN: the same with the quantiles' means. Other algorithms are refused by :func:`check_priority_model`.
+``DQN.train``; QR-DQN: the same with the quantiles' means. Other algorithms are refused by
+:func:`check_priority_model`.
 
 No importance-sampling weights: SB3's critic losses take none, and applying them would mean
 copying ``TD3.train``. In expectation, weights ``(N P(i)) ** -beta`` are the same as sampling with
@@ -35,7 +36,7 @@ import torch as th
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 
-from sb3_demos.methods.actor_critic import deterministic_actions
+from sb3_demos.methods.actor_critic import deterministic_actions, discrete_q_values
 
 
 def check_priority_settings(alpha: Any, eps: Any, eps_demo: Any) -> None:
@@ -77,14 +78,9 @@ def td_errors(model: BaseAlgorithm, samples: ReplayBufferSamples) -> np.ndarray:
     policy: Any = model.policy
     discounts = samples.discounts if samples.discounts is not None else getattr(model, "gamma", 0.99)
     with th.no_grad():
-        if hasattr(policy, "quantile_net"):  # QR-DQN: TD error of the quantiles' mean, target network's greedy action
-            next_q = policy.quantile_net_target(samples.next_observations).mean(dim=1).max(dim=1, keepdim=True).values
-            current = th.gather(policy.quantile_net(samples.observations).mean(dim=1), 1, samples.actions.long())
-            target = samples.rewards + (1 - samples.dones) * discounts * next_q
-            return (target - current).abs().squeeze(1).double().cpu().numpy()
-        if hasattr(policy, "q_net"):  # DQN
-            next_q = policy.q_net_target(samples.next_observations).max(dim=1, keepdim=True).values
-            current = th.gather(policy.q_net(samples.observations), 1, samples.actions.long())
+        if hasattr(policy, "q_net") or hasattr(policy, "quantile_net"):  # DQN; QR-DQN by its quantiles' mean
+            next_q = discrete_q_values(model, samples.next_observations, target=True).max(dim=1, keepdim=True).values
+            current = th.gather(discrete_q_values(model, samples.observations), 1, samples.actions.long())
             target = samples.rewards + (1 - samples.dones) * discounts * next_q
             return (target - current).abs().squeeze(1).double().cpu().numpy()
         if hasattr(policy, "actor_target"):

@@ -1,5 +1,7 @@
 """Handles on the actor and the critic of SB3 models, for BC, pre-heating and learning rates.
 
+Value-based models (DQN, sb3-contrib's QR-DQN): :func:`value_network` and :func:`discrete_q_values`.
+
 Supported: ``TD3`` and ``DDPG`` (a TD3 subclass), ``SAC``, sb3-contrib's ``TQC`` (an actor and
 an ensemble of quantile critics, like SAC's) and on-policy actor-critic models (``PPO``,
 ``A2C``), with Box or Dict observations (``MlpPolicy`` / ``MultiInputPolicy``). ``CrossQ`` is
@@ -41,6 +43,39 @@ def is_off_policy(model: BaseAlgorithm) -> bool:
     :return: ``True`` for DDPG, TD3, SAC and TQC
     """
     return isinstance(model, off_policy_classes())
+
+
+def _qrdqn_class() -> type | None:
+    try:
+        from sb3_contrib import QRDQN
+    except ImportError:  # pragma: no cover - sb3-contrib comes with rl_zoo3
+        return None
+    return QRDQN
+
+
+def is_quantile_model(model: Any) -> bool:
+    """Whether ``model`` is sb3-contrib's QR-DQN (quantile network) rather than DQN."""
+    qrdqn = _qrdqn_class()
+    return qrdqn is not None and isinstance(model, qrdqn)
+
+
+def value_network(model: Any, target: bool = False) -> th.nn.Module:
+    """DQN's ``q_net`` (``q_net_target``), QR-DQN's ``quantile_net`` (``quantile_net_target``)."""
+    if is_quantile_model(model):
+        return model.quantile_net_target if target else model.quantile_net
+    return model.q_net_target if target else model.q_net
+
+
+def discrete_q_values(model: Any, observations: Any, target: bool = False) -> th.Tensor:
+    """``Q(s, .)`` of a DQN (its Q-network) or a QR-DQN (the mean of its quantiles), ``(batch, n_actions)``.
+
+    :param model: DQN or QR-DQN
+    :param observations: a tensor, or a dict of tensors for Dict observations
+    :param target: use the target network
+    :return: the Q-values
+    """
+    values = value_network(model, target)(observations)
+    return values.mean(dim=1) if is_quantile_model(model) else values
 
 
 def deterministic_actions(model: BaseAlgorithm, observations: Any) -> th.Tensor:

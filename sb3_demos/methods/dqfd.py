@@ -44,27 +44,7 @@ from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.utils import polyak_update
 
 from sb3_demos.buffers.demo_buffer import DemoReplayBuffer
-
-
-def _qrdqn_class() -> type | None:
-    try:
-        from sb3_contrib import QRDQN
-    except ImportError:  # pragma: no cover - sb3-contrib comes with rl_zoo3
-        return None
-    return QRDQN
-
-
-def is_quantile_model(model: Any) -> bool:
-    """Whether ``model`` is sb3-contrib's QR-DQN (quantile network) rather than DQN."""
-    qrdqn = _qrdqn_class()
-    return qrdqn is not None and isinstance(model, qrdqn)
-
-
-def value_network(model: Any, target: bool = False) -> th.nn.Module:
-    """DQN's ``q_net`` (``q_net_target``), QR-DQN's ``quantile_net`` (``quantile_net_target``)."""
-    if is_quantile_model(model):
-        return model.quantile_net_target if target else model.quantile_net
-    return model.q_net_target if target else model.q_net
+from sb3_demos.methods.actor_critic import is_quantile_model, value_network
 
 
 def margin_loss(q_values: th.Tensor, demo_actions: th.Tensor, margin: float) -> th.Tensor:
@@ -83,11 +63,11 @@ def margin_loss(q_values: th.Tensor, demo_actions: th.Tensor, margin: float) -> 
     return ((q_values + margins).max(dim=1).values - demo_q).mean()
 
 
-def _check_number(name: str, value: Any, low: float, strict: bool = False) -> float:
+def _check_number(name: str, value: Any, low: float) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
         raise ValueError(f"`{name}` must be a finite number, got {value!r}")
-    if value < low or (strict and value == low):
-        raise ValueError(f"`{name}` must be {'>' if strict else '>='} {low}, got {value!r}")
+    if value < low:
+        raise ValueError(f"`{name}` must be >= {low}, got {value!r}")
     return float(value)
 
 
@@ -178,7 +158,7 @@ class DQfDCallback(BaseCallback):
         l2 = sum((p**2).sum() for p in net.parameters())
         loss = self.lambda_n_step * n_step + self.lambda_margin * margin + self.l2_coef * l2
         if with_td:
-            one_step = buffer.n_step_samples(rows, cols, n_online, 1, model.gamma, env)
+            one_step = samples if self.n_steps == 1 else buffer.n_step_samples(rows, cols, n_online, 1, model.gamma, env)
             loss = loss + self._td_loss(model, values, one_step)
         self.last_losses = {
             "margin_loss": margin.item(),

@@ -32,6 +32,8 @@ from sb3_demos.data.env_layout import demos_for_wrappers
 N_EPISODES = 3
 MAX_STEPS = 40
 DEMO_RATIO = 0.25
+#: the per-step lists a demonstration episode is recorded into, in this order
+STEP_KEYS = ("observations", "actions", "rewards", "next_observations", "terminated", "truncated", "episode_ids")
 
 
 def _stack(values: list[Any]) -> Any:
@@ -69,8 +71,7 @@ def env_demos(env: VecEnv) -> DemoDataset | None:
             return None
     action_space = copy.deepcopy(raw.action_space)
     action_space.seed(0)
-    steps: dict[str, list[Any]] = {key: [] for key in ("observations", "actions", "rewards", "next_observations",
-                                                       "terminated", "truncated", "episode_ids")}  # fmt: skip
+    steps: dict[str, list[Any]] = {key: [] for key in STEP_KEYS}
     for episode in range(N_EPISODES):
         obs, _ = raw.reset(seed=episode)
         for t in range(MAX_STEPS):
@@ -91,8 +92,7 @@ def space_demos(observation_space: spaces.Space, action_space: spaces.Space) -> 
     observation_space, action_space = copy.deepcopy(observation_space), copy.deepcopy(action_space)
     observation_space.seed(0)
     action_space.seed(0)
-    steps: dict[str, list[Any]] = {key: [] for key in ("observations", "actions", "rewards", "next_observations",
-                                                       "terminated", "truncated", "episode_ids")}  # fmt: skip
+    steps: dict[str, list[Any]] = {key: [] for key in STEP_KEYS}
     for episode in range(N_EPISODES):
         frames = [observation_space.sample() for _ in range(6)]
         for t in range(5):
@@ -100,6 +100,11 @@ def space_demos(observation_space: spaces.Space, action_space: spaces.Space) -> 
             for key, value in zip(steps, values, strict=True):
                 steps[key].append(value)
     return _dataset(steps, None)
+
+
+def with_space_demos(observation_space: spaces.Space, action_space: spaces.Space, kwargs: dict[str, Any]) -> dict[str, Any]:
+    """The keyword arguments of a buffer the test constructs itself, with demonstrations drawn from the spaces."""
+    return {"demos": space_demos(observation_space, action_space), "demo_ratio": DEMO_RATIO, **kwargs}
 
 
 _setup_model = OffPolicyAlgorithm._setup_model
@@ -144,8 +149,7 @@ class ReplayBuffer(DemoReplayBuffer):
 
     def __init__(self, buffer_size: int, observation_space: spaces.Space, action_space: spaces.Space, *args: Any,
                  **kwargs: Any) -> None:  # fmt: skip
-        kwargs.setdefault("demos", space_demos(observation_space, action_space))
-        kwargs.setdefault("demo_ratio", DEMO_RATIO)
+        kwargs = with_space_demos(observation_space, action_space, kwargs)
         super().__init__(buffer_size, observation_space, action_space, *args, **kwargs)
 
 
@@ -154,8 +158,7 @@ class DictReplayBuffer(DemoDictReplayBuffer):
 
     def __init__(self, buffer_size: int, observation_space: spaces.Space, action_space: spaces.Space, *args: Any,
                  **kwargs: Any) -> None:  # fmt: skip
-        kwargs.setdefault("demos", space_demos(observation_space, action_space))
-        kwargs.setdefault("demo_ratio", DEMO_RATIO)
+        kwargs = with_space_demos(observation_space, action_space, kwargs)
         super().__init__(buffer_size, observation_space, action_space, *args, **kwargs)
 
 
@@ -164,6 +167,5 @@ class NStepReplayBuffer(DemoReplayBuffer):
 
     def __init__(self, buffer_size: int, observation_space: spaces.Space, action_space: spaces.Space, *args: Any,
                  n_steps: int = 3, gamma: float = 0.99, **kwargs: Any) -> None:  # fmt: skip
-        kwargs.setdefault("demos", space_demos(observation_space, action_space))
-        kwargs.setdefault("demo_ratio", DEMO_RATIO)
+        kwargs = with_space_demos(observation_space, action_space, kwargs)
         super().__init__(buffer_size, observation_space, action_space, *args, n_steps=n_steps, gamma=gamma, **kwargs)
