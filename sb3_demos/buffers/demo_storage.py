@@ -20,24 +20,14 @@ import torch as th
 from stable_baselines3.common.type_aliases import DictReplayBufferSamples, ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
 
+from sb3_demos.data.demos import join_observations, take_rows
+
 
 def _equal_rows(a: Any, b: Any) -> np.ndarray:
     """Row-wise equality of two arrays, or of dicts of arrays (every key equal)."""
     if isinstance(a, dict):
         return np.logical_and.reduce([_equal_rows(a[key], b[key]) for key in a])
     return (a.reshape(len(a), -1) == b.reshape(len(b), -1)).all(axis=1)
-
-
-def _rows(values: Any, rows: np.ndarray) -> Any:
-    if isinstance(values, dict):
-        return {key: value[rows] for key, value in values.items()}
-    return values[rows]
-
-
-def _concatenate(a: Any, b: Any) -> Any:
-    if isinstance(a, dict):
-        return {key: np.concatenate((a[key], b[key])) for key in a}
-    return np.concatenate((a, b))
 
 
 def nbytes(values: Any) -> int:
@@ -71,10 +61,10 @@ class DemoStorage:
         n = len(actions)
         shared = np.zeros(n, dtype=bool)
         if n > 1:  # row i's next observation is row i + 1's observation
-            shared[:-1] = _equal_rows(_rows(next_observations, np.arange(n - 1)), _rows(observations, np.arange(1, n)))
+            shared[:-1] = _equal_rows(take_rows(next_observations, np.arange(n - 1)), take_rows(observations, np.arange(1, n)))
         own = np.flatnonzero(~shared)
         #: observations, then the next observations no row holds
-        self.frames = _concatenate(observations, _rows(next_observations, own))
+        self.frames: Any = join_observations([observations, take_rows(next_observations, own)])
         #: row of :attr:`frames` that holds each transition's next observation
         self.next_rows = np.arange(1, n + 1, dtype=np.int64)
         self.next_rows[own] = n + np.arange(len(own))
@@ -94,9 +84,9 @@ class DemoStorage:
         :return: the values, ``rows.shape`` first
         """
         if name == "observations":
-            return _rows(self.frames, rows)
+            return take_rows(self.frames, rows)
         if name == "next_observations":
-            return _rows(self.frames, self.next_rows[rows])
+            return take_rows(self.frames, self.next_rows[rows])
         return getattr(self, name)[rows]
 
     def nbytes(self) -> int:
@@ -110,12 +100,6 @@ def _index(values: Any, rows: np.ndarray, cols: np.ndarray) -> Any:
     if isinstance(values, dict):
         return {key: value[rows, cols] for key, value in values.items()}
     return values[rows, cols]
-
-
-def _join(a: Any, b: Any) -> Any:
-    if isinstance(a, dict):
-        return {key: np.concatenate((a[key], b[key])) for key in a}
-    return np.concatenate((a, b))
 
 
 class TwoPartSampling:
@@ -164,7 +148,7 @@ class TwoPartSampling:
         if n_online == len(rows):
             return online
         demo = cast(DemoStorage, self.demo_storage).get(name, rows[n_online:] - self.buffer_size)
-        return demo if n_online == 0 else _join(online, demo)
+        return demo if n_online == 0 else join_observations([online, demo])
 
     def _samples(self, observations: Any, next_observations: Any, **fields: th.Tensor | None) -> Any:
         """A ``ReplayBufferSamples`` (``DictReplayBufferSamples`` for Dict observations) from NumPy observations."""

@@ -18,7 +18,7 @@ import numpy as np
 from gymnasium import spaces
 from tqdm.auto import tqdm
 
-from sb3_demos.data.demo_spaces import describe_space
+from sb3_demos.data.demo_spaces import describe_action_space, describe_space
 from sb3_demos.data.demos import DemoDataset, bare_env_id, scale_actions, unscale_actions
 from sb3_demos.data.experts import load_expert
 from sb3_demos.cli.zoo import import_env_packages
@@ -138,13 +138,6 @@ def _record(
     return record
 
 
-def _described_action_space(space: spaces.Space) -> dict[str, Any]:
-    """The action space's description, with a Box's bounds."""
-    if isinstance(space, spaces.Box):
-        return {**describe_space(space), "low": space.low.tolist(), "high": space.high.tolist()}
-    return describe_space(space)
-
-
 def _record_in_process(kwargs: dict[str, Any]) -> _Episodes:
     return _record(**kwargs)
 
@@ -232,7 +225,7 @@ def collect_demos(
         "seed": seed,
         "n_episodes": n_episodes,
         "observation_space": describe_space(env.observation_space),
-        "action_space": _described_action_space(action_space),
+        "action_space": describe_action_space(action_space),
         "versions": _versions(),
         "summary": summary,
     }

@@ -29,6 +29,17 @@ def describe_space(space: spaces.Space) -> dict[str, Any]:
     raise TypeError(f"demonstrations support Box, Discrete, MultiDiscrete, MultiBinary and Dict spaces, got {space}")
 
 
+def describe_action_space(space: spaces.Space) -> dict[str, Any]:
+    """:func:`describe_space` of an action space, with a Box's bounds (executed actions are checked against them).
+
+    :param space: the action space
+    :return: a JSON-serialisable mapping
+    """
+    if isinstance(space, spaces.Box):
+        return {**describe_space(space), "low": space.low.tolist(), "high": space.high.tolist()}
+    return describe_space(space)
+
+
 def check_actions_fit(actions: np.ndarray, action_space: spaces.Space) -> None:
     """``ValueError`` naming the difference if demonstration actions do not fit ``action_space``.
 

@@ -362,6 +362,13 @@ def concatenate_observations(parts: list[Any]) -> Observations:
     return np.stack(parts)
 
 
+def take_rows(observations: Any, rows: Any) -> Any:
+    """Rows of an array / tensor, or of every entry of a dict of them (Dict observations)."""
+    if isinstance(observations, dict):
+        return {key: value[rows] for key, value in observations.items()}
+    return observations[rows]
+
+
 def join_observations(parts: list[Observations]) -> Observations:
     """Concatenate batches of observations (arrays, or dicts of arrays with the same keys) along the first axis.
 

@@ -37,12 +37,13 @@ from tqdm.auto import tqdm
 
 from sb3_demos.methods.bc import BCResult, behaviour_clone
 from sb3_demos.methods.demo_batches import update_vec_normalize
-from sb3_demos.data.demo_spaces import check_actions_fit, describe_space
+from sb3_demos.data.demo_spaces import check_actions_fit, describe_action_space, describe_space
 from sb3_demos.data.demos import (
     DemoDataset,
     Observations,
     bare_env_id,
     join_observations,
+    take_rows,
     scale_actions,
     unscale_actions,
 )
@@ -309,10 +310,10 @@ class _Rollout:
             n_expert, n_steps = n_expert + int(use_expert.sum()), n_steps + n_envs
             for i in range(n_envs):
                 truncated = bool(infos[i].get("TimeLimit.truncated", False))
-                final = infos[i]["terminal_observation"] if dones[i] else _index(next_obs, i)
+                final = infos[i]["terminal_observation"] if dones[i] else take_rows(next_obs, i)
                 for key, value in zip(
                     _KEYS,
-                    (_index(obs, i), labels[i], rewards[i], final, bool(dones[i] and not truncated), truncated),
+                    (take_rows(obs, i), labels[i], rewards[i], final, bool(dones[i] and not truncated), truncated),
                     strict=True,
                 ):
                     running[i][key].append(value)
@@ -336,17 +337,8 @@ def _empty() -> dict[str, list[Any]]:
     return {key: [] for key in _KEYS}
 
 
-def _index(observations: Observations, i: int) -> Any:
-    if isinstance(observations, dict):
-        return {key: value[i] for key, value in observations.items()}
-    return observations[i]
-
-
 def _episodes_dataset(episodes: list[dict[str, list[Any]]], model: BaseAlgorithm, venv: VecEnv) -> DemoDataset:
     space = model.action_space
-    action_space = describe_space(space)
-    if isinstance(space, spaces.Box):
-        action_space.update(low=space.low.tolist(), high=space.high.tolist())
     spec = venv.get_attr("spec", [0])[0]
     flat = {key: [value for episode in episodes for value in episode[key]] for key in _KEYS}
     flat["episode_ids"] = [i for i, episode in enumerate(episodes) for _ in episode["actions"]]
@@ -356,7 +348,7 @@ def _episodes_dataset(episodes: list[dict[str, list[Any]]], model: BaseAlgorithm
         {
             "env_id": bare_env_id(spec.id) if spec is not None else None,
             "observation_space": describe_space(model.observation_space),
-            "action_space": action_space,
+            "action_space": describe_action_space(space),
         },
     )
 

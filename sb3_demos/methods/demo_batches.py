@@ -8,14 +8,9 @@ import numpy as np
 import torch as th
 from stable_baselines3.common.base_class import BaseAlgorithm
 
-from sb3_demos.data.demos import DemoDataset, Observations
+from sb3_demos.data.demos import DemoDataset, Observations, take_rows
 
-
-def take_rows(observations: Any, rows: Any) -> Any:
-    """Rows of an array / tensor, or of every entry of a dict of them (Dict observations)."""
-    if isinstance(observations, dict):
-        return {key: value[rows] for key, value in observations.items()}
-    return observations[rows]
+__all__ = ["as_model_dtype", "as_tensor", "prepare_observations", "take_rows", "update_vec_normalize"]
 
 
 def as_model_dtype(observations: Any) -> Any:
