@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet --upgrade pip
 	# the CPU build on this machine's disk first, so nothing pulls a multi-GB CUDA build
 	$(PY) -m pip install --quiet torch==2.13.0
-	$(PY) -m pip install --quiet -e ".[render,robotics,minari,tune,test]"
+	$(PY) -m pip install --quiet -e ".[render,robotics,metaworld,minari,tune,test]"
 	touch $(STAMP)
 
 install: $(STAMP)

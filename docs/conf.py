@@ -37,6 +37,7 @@ ENV_CLASSES = {
     "sb3_demos_envs.reacher_penalty.ReacherPenaltyEnv": "reacher_penalty",
     "sb3_demos_envs.reacher_penalty_goal.ReacherPenaltyGoalEnv": "reacher_penalty_goal",
     "sb3_demos_envs.reacher_penalty_pixels.ReacherPenaltyPixelsEnv": "reacher_penalty_pixels",
+    "sb3_demos_envs.metaworld_tasks.MetaWorldTaskEnv": "metaworld_tasks",
 }
 
 

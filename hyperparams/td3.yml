@@ -43,3 +43,18 @@ ReacherPenaltyRandom-v0:
 ReacherPenaltyRandomSparse-v0:
   <<: *td3-reacher
   n_timesteps: 20000
+
+# rl_zoo3 2.9.2's own entry, unchanged (its budget 3e5 env steps; `pip install ".[box2d]"`): the
+# baseline of the LunarLanderContinuous-v3 entry of hyperparams/td3_ddpgfd.yml.
+LunarLanderContinuous-v3:
+  n_timesteps: !!float 3e5
+  policy: "MlpPolicy"
+  gamma: 0.98
+  buffer_size: 200000
+  learning_starts: 10000
+  noise_type: "normal"
+  noise_std: 0.1
+  gradient_steps: 1
+  train_freq: 1
+  learning_rate: !!float 1e-3
+  policy_kwargs: "dict(net_arch=[400, 300])"

@@ -91,3 +91,32 @@ ReacherPenaltyRandom-v0:
       n_episodes: 1000
       noise_std: 0.1
       seed: 0
+
+# Gymnasium's LunarLander heuristic as the demonstrator (an expert nobody here wrote): rl_zoo3's
+# own settings for vanilla TD3 (hyperparams/td3.yml's entry, unchanged, learning_starts 10000
+# included) plus the demo buffer: 50 heuristic episodes with action noise std 0.1, a quarter of
+# every batch. `pip install ".[box2d]"`.
+LunarLanderContinuous-v3:
+  n_timesteps: !!float 3e5
+  policy: "MlpPolicy"
+  gamma: 0.98
+  buffer_size: 200000
+  learning_starts: 10000
+  noise_type: "normal"
+  noise_std: 0.1
+  gradient_steps: 1
+  train_freq: 1
+  learning_rate: !!float 1e-3
+  policy_kwargs: "dict(net_arch=[400, 300])"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
+  replay_buffer_kwargs:
+    demo_ratio: 0.25
+    demos:
+      path: demos/LunarLanderContinuous-v3_heuristic_50.npz
+      env_id: LunarLanderContinuous-v3
+      expert: "gymnasium.envs.box2d.lunar_lander:heuristic"
+      n_episodes: 50
+      noise_std: 0.1
+      seed: 0
+  callback:
+    - sb3_demos.DemoBufferCallback

@@ -18,6 +18,8 @@ from gymnasium.envs.registration import register, registry
 from sb3_demos_envs.expert import IKExpert
 from sb3_demos_envs.fetch_experts import FetchPickAndPlaceExpert, FetchPushExpert, FetchReachExpert, make_fetch_expert
 from sb3_demos_envs.layout import ArenaLayout
+from sb3_demos_envs.metaworld_tasks import METAWORLD_TASKS
+from sb3_demos_envs.metaworld_tasks import MAX_EPISODE_STEPS as METAWORLD_EPISODE_STEPS
 from sb3_demos_envs.reacher_penalty import ReacherPenaltyEnv
 from sb3_demos_envs.reacher_penalty_goal import ReacherPenaltyGoalEnv
 from sb3_demos_envs.reacher_penalty_pixels import ReacherPenaltyPixelsEnv
@@ -48,9 +50,22 @@ for _env_id, (_entry_point, _kwargs) in _SPECS.items():
     if _env_id not in registry:
         register(id=_env_id, entry_point=_entry_point, max_episode_steps=MAX_EPISODE_STEPS, kwargs=_kwargs)
 
+#: The Meta-World ids, one per task (``MetaWorld-assembly-v3``, ...; ``pip install "sb3-demos[metaworld]"``,
+#: imported only when one is made).
+METAWORLD_ENV_IDS: tuple[str, ...] = tuple(f"MetaWorld-{task}" for task in METAWORLD_TASKS)
+for _env_id, _task in zip(METAWORLD_ENV_IDS, METAWORLD_TASKS, strict=True):
+    if _env_id not in registry:
+        register(
+            id=_env_id,
+            entry_point="sb3_demos_envs.metaworld_tasks:MetaWorldTaskEnv",
+            max_episode_steps=METAWORLD_EPISODE_STEPS,
+            kwargs={"task": _task},
+        )
+
 __all__ = [
     "ENV_IDS",
     "MAX_EPISODE_STEPS",
+    "METAWORLD_ENV_IDS",
     "ArenaLayout",
     "FetchPickAndPlaceExpert",
     "FetchPushExpert",

@@ -31,6 +31,8 @@ from typing import Any
 
 import numpy as np
 
+from sb3_demos_envs.scripted_expert import ScriptedExpert
+
 FETCH_EXPERT_IDS: tuple[str, ...] = ("FetchReach", "FetchPush", "FetchPickAndPlace")
 
 
@@ -49,36 +51,7 @@ def _action(motion: np.ndarray, gripper: np.ndarray | float) -> np.ndarray:
     return action
 
 
-class _FetchExpert:
-    """SB3's ``predict`` protocol around :meth:`act` (deterministic; no recurrent state)."""
-
-    def act(self, observation: dict[str, np.ndarray]) -> np.ndarray:
-        """The expert's action for a Fetch Dict observation, with or without a batch axis.
-
-        :param observation: the env's Dict observation
-        :return: the action(s) in [-1, 1], float32
-        """
-        raise NotImplementedError
-
-    def predict(
-        self,
-        observation: Any,
-        state: tuple[np.ndarray, ...] | None = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
-        """The expert's action for one observation or a batch.
-
-        :param observation: a Fetch Dict observation (arrays with or without a batch axis)
-        :param state: unused (no recurrent state)
-        :param episode_start: unused
-        :param deterministic: unused (the expert is deterministic)
-        :return: the action(s) in [-1, 1], float32, and ``None``
-        """
-        return self.act(observation), None
-
-
-class FetchReachExpert(_FetchExpert):
+class FetchReachExpert(ScriptedExpert):
     """Proportional control of the gripper to the goal (FetchReach).
 
     :param gain: proportional gain (action units per metre of error)
@@ -97,7 +70,7 @@ class FetchReachExpert(_FetchExpert):
         return _action(self.gain * (goal - grip), 0.0)
 
 
-class FetchPushExpert(_FetchExpert):
+class FetchPushExpert(ScriptedExpert):
     """Push the object from the side opposite the goal (FetchPush); see the module docstring.
 
     :param gain: proportional gain while moving to the pushing position
@@ -154,7 +127,7 @@ class FetchPushExpert(_FetchExpert):
         return _action(motion, -1.0)
 
 
-class FetchPickAndPlaceExpert(_FetchExpert):
+class FetchPickAndPlaceExpert(ScriptedExpert):
     """Grasp the object from above and carry it to the goal (FetchPickAndPlace); see the module docstring.
 
     :param gain: proportional gain
@@ -194,7 +167,7 @@ class FetchPickAndPlaceExpert(_FetchExpert):
         return _action(self.gain * (target - grip), gripper)
 
 
-def make_fetch_expert(env_id: str, **kwargs: Any) -> _FetchExpert:
+def make_fetch_expert(env_id: str, **kwargs: Any) -> ScriptedExpert:
     """The scripted expert of a Fetch env id (any version, with or without a ``module:`` prefix).
 
     :param env_id: ``FetchReach-v4``, ``FetchPush-v4``, ``FetchPickAndPlace-v4``, ...

@@ -45,7 +45,9 @@ from sb3_demos import __version__
 
 #: the algorithms ``bc`` and ``dagger`` build (rl_zoo3 names)
 ALGOS = ("ddpg", "td3", "sac", "tqc", "ppo", "a2c", "dqn")
-EXPERTS = "'ik', 'fetch', 'module:attr' (a class, factory or object with SB3's predict) or a saved SB3 model (.zip)"
+EXPERTS = (
+    "'ik', 'fetch', 'metaworld', 'module:attr' (a class, factory or object with SB3's predict) or a saved SB3 model (.zip)"
+)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -5,6 +5,8 @@ A specification is one of
 * ``"ik"``: the env's inverse-kinematics expert (:class:`sb3_demos_envs.IKExpert`);
 * ``"fetch"``: the scripted expert of the gymnasium-robotics Fetch env (Reach, Push,
   PickAndPlace; :mod:`sb3_demos_envs.fetch_experts`), chosen by the env's id;
+* ``"metaworld"``: Meta-World's own scripted policy of a ``MetaWorld-<task>`` env
+  (:mod:`sb3_demos_envs.metaworld_experts`), chosen by the env's id;
 * ``"module:attr"``: an object with ``predict``, or a class / factory called with the env that
   returns one (``attr`` may be dotted), or a function ``attr(env, observation) -> action`` (two
   required positional parameters: the form of Gymnasium's
@@ -120,7 +122,8 @@ class ModelExpert:
 def load_expert(spec: Any, env: gym.Env, expert_kwargs: dict[str, Any] | None = None) -> Predictor:
     """Resolve ``spec`` (see the module docstring) for ``env``.
 
-    :param spec: ``"ik"``, ``"module:attr"``, a model path (optionally ``"algo:path"``) or an object with ``predict``
+    :param spec: ``"ik"``, ``"fetch"``, ``"metaworld"``, ``"module:attr"``, a model path (optionally
+        ``"algo:path"``) or an object with ``predict``
     :param env: the env the expert acts in (its geometry, spaces and ``VecNormalize`` statistics)
     :param expert_kwargs: keyword arguments of the expert's class (``IKExpert``, the Fetch experts, or the
         class / factory of ``module:attr``), e.g. ``{"max_cartesian_step": 20}``; a model file or an
@@ -146,13 +149,21 @@ def load_expert(spec: Any, env: gym.Env, expert_kwargs: dict[str, Any] | None = 
         if env.spec is None:
             raise ValueError("the 'fetch' expert is chosen by the env's id, and this env has no spec")
         return _build(make_fetch_expert, kwargs, text, env.spec.id)
+    if text == "metaworld":
+        from sb3_demos_envs.metaworld_experts import make_metaworld_expert
+
+        if env.spec is None:
+            raise ValueError("the 'metaworld' expert is chosen by the env's id, and this env has no spec")
+        return _build(make_metaworld_expert, kwargs, text, env.spec.id)
     prefix, _, rest = text.partition(":")
     if (prefix in ALGOS and rest) or text.endswith(".zip") or Path(text).is_file():
         _no_kwargs(kwargs, "a saved model")
         return ModelExpert.load(rest, env=env, algo=prefix) if prefix in ALGOS and rest else ModelExpert.load(text, env=env)
     if ":" in text:
         return _import_expert(text, env, kwargs)
-    raise ValueError(f"unknown expert {text!r}: use 'ik', 'fetch', 'module:attr' or the path of a saved model (.zip)")
+    raise ValueError(
+        f"unknown expert {text!r}: use 'ik', 'fetch', 'metaworld', 'module:attr' or the path of a saved model (.zip)"
+    )
 
 
 def _no_kwargs(kwargs: dict[str, Any], kind: str) -> None:

@@ -1,0 +1,265 @@
+"""Meta-World from a handful of scripted demonstrations: vanilla TD3 against the demonstration methods.
+
+Three parts (``--part``):
+
+* ``experts``: Meta-World's own scripted policy (``--expert metaworld``) on every one of the 50
+  tasks, 50 held-out placements each (reset seeds 20 000 ..), through the registered ids (100 env
+  steps of 2 simulator steps, ending on success): the demonstrators' own rates;
+* ``ibrl``: IBRL's four tasks (assembly, box-close, coffee-push, stick-pull) from **3**
+  demonstrations, 40 000 env steps, seeds 1-5;
+* ``more``: eight more tasks (reach, push, pick-place, door-open, drawer-open, hammer,
+  peg-insert-side, disassemble) from 10 demonstrations, 50 000 env steps, seeds 1-3.
+
+Every run is stock ``rl_zoo3.train`` with a shipped YAML (``--methods``): ``td3``
+(``hyperparams/td3_metaworld.yml``, vanilla), ``demos`` (``td3_metaworld_demos.yml``, the best
+demonstration method found) and ``ibrl`` (``td3_metaworld_ibrl.yml``, IBRL as implemented here),
+the same TD3 settings but the demonstrations. rl_zoo3's own evaluation is off (its eval env is
+seeded like the training env, so it would replay training placements); a checkpoint every 2500
+steps is evaluated on the same 20 held-out placements (reset seeds 20 000 ..) and the final model
+on 100 others (reset seeds 30 000 ..), deterministic actions.
+
+Resumable: runs live under ``benchmarks/results/metaworld`` (ignored by git); a finished run's
+curve is kept in git under ``benchmarks/recorded/metaworld/<method>/<task>/seed<N>.json``, the
+experts' rates in ``benchmarks/recorded/metaworld/experts.json``; ``--report`` writes the
+sections ``metaworld-experts`` and ``metaworld`` of docs/benchmarks.md and the figure
+``docs/figures/metaworld.png`` from them. ``--n-jobs`` runs at a time, one torch thread each.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from report import machine, write_section
+from stats import bootstrap_ci, iqm
+from zoo_runs import Run, run_all, wall_seconds
+
+HERE = Path(__file__).resolve().parent
+RESULTS = HERE / "results" / "metaworld"
+RECORDED = HERE / "recorded" / "metaworld"
+FIGURE = HERE.parent / "docs" / "figures" / "metaworld.png"
+IBRL_TASKS = ("assembly-v3", "box-close-v3", "coffee-push-v3", "stick-pull-v3")
+MORE_TASKS = (
+    "reach-v3", "push-v3", "pick-place-v3", "door-open-v3", "drawer-open-v3", "hammer-v3", "peg-insert-side-v3",
+    "disassemble-v3",
+)  # fmt: skip
+PARTS = {"ibrl": (IBRL_TASKS, 40_000, 5, 3), "more": (MORE_TASKS, 50_000, 3, 10)}  # tasks, steps, seeds, demos
+METHODS = {
+    "td3": ("TD3 (vanilla)", "td3_metaworld.yml"),
+    "demos": ("TD3 + demonstrations (td3_metaworld_demos.yml)", "td3_metaworld_demos.yml"),
+    "ibrl": ("IBRL as implemented here", "td3_metaworld_ibrl.yml"),
+}
+SAVE_FREQ, N_CURVE, N_FINAL = 2500, 20, 100
+CURVE_SEED, FINAL_SEED, EXPERT_SEED, N_EXPERT = 20_000, 30_000, 20_000, 50
+
+
+def env_id(task: str) -> str:
+    return f"MetaWorld-{task}"
+
+
+def runs(part: str, methods: list[str], n_seeds: int | None = None) -> list[Run]:
+    tasks, n_timesteps, seeds, _ = PARTS[part]
+    return [
+        Run(
+            "td3",
+            env_id(task),
+            METHODS[method][1],
+            seed,
+            n_timesteps,
+            f"{method}-{task}",
+            extra=("--save-freq", str(SAVE_FREQ)),
+        )
+        for seed in range(1, (n_seeds or seeds) + 1)
+        for task in tasks
+        for method in methods
+    ]
+
+
+def make_envs(task: str, n: int) -> list[Any]:
+    import gymnasium as gym
+
+    import sb3_demos_envs  # noqa: F401
+
+    return [gym.make(env_id(task)) for _ in range(n)]
+
+
+def record(run: Run) -> None:
+    """Evaluate a finished run's checkpoints and final model on held-out placements; keep the curve in git."""
+    from bc_quality import batched_success
+    from stable_baselines3 import TD3
+
+    method, task = run.label.split("-", 1)
+    path = RECORDED / method / task / f"seed{run.seed}.json"
+    if path.exists():
+        return
+    envs = make_envs(task, N_CURVE)
+    steps = list(range(SAVE_FREQ, run.n_timesteps + 1, SAVE_FREQ))
+    curve = [
+        batched_success(TD3.load(run.run_dir(RESULTS) / f"rl_model_{step}_steps.zip", device="cpu"), envs, N_CURVE, CURVE_SEED)
+        for step in steps
+    ]
+    final = TD3.load(run.run_dir(RESULTS) / f"{run.env_id}.zip", device="cpu")
+    data = {
+        "timesteps": steps,
+        "success": curve,
+        "final": batched_success(final, envs, N_FINAL, FINAL_SEED),
+        "wall_seconds": wall_seconds(run, RESULTS),
+    }
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(data))
+
+
+def measure_experts() -> None:
+    """The scripted policy of every task on :data:`N_EXPERT` held-out placements (kept in git, resumable per task)."""
+    from bc_quality import batched_success
+
+    from sb3_demos_envs import METAWORLD_TASKS
+    from sb3_demos_envs.metaworld_experts import MetaWorldExpert
+
+    path = RECORDED / "experts.json"
+    rates = json.loads(path.read_text()) if path.exists() else {}
+    for task in METAWORLD_TASKS:
+        if task in rates:
+            continue
+        start = time.perf_counter()
+        success = batched_success(MetaWorldExpert(task), make_envs(task, 10), N_EXPERT, EXPERT_SEED)
+        rates[task] = {"success": success, "seconds": time.perf_counter() - start}
+        print(f"{task}: {success:.2f} in {rates[task]['seconds']:.0f} s", flush=True)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(rates, indent=1))
+
+
+def load(method: str, task: str, n_seeds: int) -> list[dict[str, Any]]:
+    found = [RECORDED / method / task / f"seed{seed}.json" for seed in range(1, n_seeds + 1)]
+    return [json.loads(p.read_text()) for p in found if p.exists()]
+
+
+def first_at(curve: dict[str, Any], level: float) -> int | None:
+    return next((t for t, s in zip(curve["timesteps"], curve["success"], strict=True) if s >= level), None)
+
+
+def experts_report() -> str:
+    path = RECORDED / "experts.json"
+    if not path.exists():
+        return "Not measured yet: `python benchmarks/metaworld_demos.py --part experts`."
+    rates = json.loads(path.read_text())
+    ordered = sorted(rates.items(), key=lambda item: item[1]["success"])
+    rows = ["| task | scripted policy's success | task | scripted policy's success |", "|---|---|---|---|"]
+    half = (len(ordered) + 1) // 2
+    for left, right in zip(ordered[:half], [*ordered[half:], None], strict=False):
+        cells = f"| {left[0]} | {left[1]['success']:.2f} |"
+        cells += f" {right[0]} | {right[1]['success']:.2f} |" if right else " | |"
+        rows.append(cells)
+    values = np.array([r["success"] for r in rates.values()])
+    seconds = sum(r["seconds"] for r in rates.values())
+    return "\n".join(
+        [
+            f"`python benchmarks/metaworld_demos.py --part experts` ({machine()}): Meta-World's scripted policy of "
+            f"each of the {len(rates)} tasks through its `MetaWorld-<task>` id (100 env steps of 2 simulator steps, the "
+            f"episode ends on success), {N_EXPERT} held-out placements each (reset seeds {EXPERT_SEED} ..). Median "
+            f"{np.median(values):.2f}; {np.sum(values >= 0.9)} of {len(values)} tasks at >= 0.9, lowest "
+            f"{ordered[0][0]} {ordered[0][1]['success']:.2f}; {seconds / 60:.1f} min in all.",
+            "",
+            *rows,
+        ]
+    )
+
+
+def grid_report(parts: list[str]) -> str:
+    lines = []
+    for part in parts:
+        if not any(load(method, task, PARTS[part][2]) for task in PARTS[part][0] for method in METHODS):
+            lines += [f"`--part {part}` ({len(PARTS[part][0])} tasks): not run yet.", ""]
+            continue
+        tasks, n_timesteps, n_seeds, n_demos = PARTS[part]
+        lines += [
+            f"**{n_demos} demonstrations, {n_timesteps} env steps, {n_seeds} seeds.** Held-out success "
+            f"({N_FINAL} placements, final model), IQM [95% CI] over seeds; first checkpoint at >= 0.9 on "
+            f"{N_CURVE} held-out placements (median over the seeds that reach it).",
+            "",
+            "| task | method | seeds | final held-out success | >= 0.9 by 20k | >= 0.9 by 40k | first >= 0.9 | wall per run |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for task in tasks:
+            for method, (name, _) in METHODS.items():
+                results = load(method, task, n_seeds)
+                if not results:
+                    lines.append(f"| {task} | {name} | 0 of {n_seeds} | not run yet | | | | |")
+                    continue
+                finals = np.array([r["final"] for r in results])
+                low, high = bootstrap_ci(finals, iqm) if len(finals) > 1 else (finals[0], finals[0])
+                firsts = [first_at(r, 0.9) for r in results]
+                by = {limit: sum(f is not None and f <= limit for f in firsts) for limit in (20_000, 40_000)}
+                reached = [f for f in firsts if f is not None]
+                first = f"{int(np.median(reached))} ({len(reached)}/{len(results)})" if reached else "never"
+                wall = np.nanmean([r["wall_seconds"] for r in results]) / 60
+                lines.append(
+                    f"| {task} | {name} | {len(results)} of {n_seeds} | {iqm(finals):.2f} [{low:.2f}, {high:.2f}] | "
+                    f"{by[20_000]}/{len(results)} | {by[40_000]}/{len(results)} | {first} | {wall:.1f} min |"
+                )
+        lines.append("")
+    return "\n".join(lines)
+
+
+def figure(parts: list[str]) -> bool:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tasks = [task for part in parts for task in PARTS[part][0]]
+    fig, axes = plt.subplots(2, (len(tasks) + 1) // 2, figsize=(3 * ((len(tasks) + 1) // 2), 5.5), squeeze=False)
+    drawn = False
+    for ax, task in zip(axes.flat, tasks, strict=False):
+        part = "ibrl" if task in IBRL_TASKS else "more"
+        for method, (name, _) in METHODS.items():
+            results = load(method, task, PARTS[part][2])
+            if results:
+                curves = np.array([r["success"] for r in results])
+                ax.plot(results[0]["timesteps"], curves.mean(0), label=f"{name} ({len(results)})")
+                ax.fill_between(results[0]["timesteps"], curves.min(0), curves.max(0), alpha=0.2)
+                drawn = True
+        ax.set_title(task, fontsize=9)
+        ax.set_ylim(-0.02, 1.02)
+        ax.axhline(0.9, color="grey", lw=0.5, ls="--")
+    if drawn:
+        axes.flat[0].legend(fontsize=6)
+        fig.supxlabel("env steps")
+        fig.supylabel(f"held-out success ({N_CURVE} placements; mean, min-max over seeds)")
+        fig.tight_layout()
+        FIGURE.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(FIGURE, dpi=90)
+    plt.close(fig)
+    return drawn
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--part", nargs="+", choices=["experts", *PARTS], default=["experts", *PARTS])
+    parser.add_argument("--methods", nargs="+", choices=list(METHODS), default=list(METHODS))
+    parser.add_argument("--seeds", type=int, default=None, help="seeds 1..N (default: the part's 5 or 3)")
+    parser.add_argument("--n-jobs", type=int, default=2)
+    parser.add_argument("--report", action="store_true", help="only write the sections and the figure from what is kept")
+    args = parser.parse_args()
+    grid = [part for part in args.part if part in PARTS]
+    if not args.report:
+        if "experts" in args.part:
+            measure_experts()
+        for part in grid:
+            print(run_all(runs(part, args.methods, args.seeds), RESULTS, -1, n_jobs=args.n_jobs, after=record))
+    write_section("metaworld-experts", experts_report())
+    parts = list(PARTS)
+    drawn = figure(parts)
+    note = (
+        f"`python benchmarks/metaworld_demos.py --part ibrl more` ({machine()}; then `--report`). Stock `rl_zoo3.train`, "
+        f"a checkpoint every {SAVE_FREQ} steps."
+    )
+    write_section("metaworld", "\n".join([note, "", grid_report(parts)] + (["![](figures/metaworld.png)"] if drawn else [])))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,377 @@
+# IBRL (Hu et al., 2024) as implemented here (sb3_demos.IBRLTD3Policy, sb3_demos.IBRLCallback) on
+# Meta-World: hyperparams/td3_metaworld_demos.yml (td3_metaworld.yml's settings plus the same demo
+# buffer) plus a frozen policy cloned from the same demonstrations that proposes an action beside
+# the RL actor; acting and the TD target take the proposal the critics value more. The cloning
+# uses every demonstration (no validation split: 3 episodes) for 1000 epochs (one batch each).
+
+MetaWorld-assembly-v3:
+  n_timesteps: 40000
+  policy: "sb3_demos.IBRLTD3Policy"
+  learning_rate: !!float 3e-4
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.01
+  learning_starts: 1000
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: "normal"
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
+  replay_buffer_kwargs:
+    demo_ratio: 0.25
+    n_steps: 3
+    gamma: 0.99
+    demos: &demos-assembly-v3
+      path: demos/MetaWorld-assembly-v3_metaworld_3.npz
+      env_id: MetaWorld-assembly-v3
+      <<: &scripted3 {expert: metaworld, n_episodes: 3, noise_std: 0.0, seed: 0, only_successful: true}
+  callback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-assembly-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+
+MetaWorld-box-close-v3:
+  n_timesteps: 40000
+  policy: "sb3_demos.IBRLTD3Policy"
+  learning_rate: !!float 3e-4
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.01
+  learning_starts: 1000
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: "normal"
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
+  replay_buffer_kwargs:
+    demo_ratio: 0.25
+    n_steps: 3
+    gamma: 0.99
+    demos: &demos-box-close-v3
+      path: demos/MetaWorld-box-close-v3_metaworld_3.npz
+      env_id: MetaWorld-box-close-v3
+      <<: *scripted3
+  callback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-box-close-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+
+MetaWorld-coffee-push-v3:
+  n_timesteps: 40000
+  policy: "sb3_demos.IBRLTD3Policy"
+  learning_rate: !!float 3e-4
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.01
+  learning_starts: 1000
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: "normal"
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
+  replay_buffer_kwargs:
+    demo_ratio: 0.25
+    n_steps: 3
+    gamma: 0.99
+    demos: &demos-coffee-push-v3
+      path: demos/MetaWorld-coffee-push-v3_metaworld_3.npz
+      env_id: MetaWorld-coffee-push-v3
+      <<: *scripted3
+  callback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-coffee-push-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+
+MetaWorld-stick-pull-v3:
+  n_timesteps: 40000
+  policy: "sb3_demos.IBRLTD3Policy"
+  learning_rate: !!float 3e-4
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.01
+  learning_starts: 1000
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: "normal"
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
+  replay_buffer_kwargs:
+    demo_ratio: 0.25
+    n_steps: 3
+    gamma: 0.99
+    demos: &demos-stick-pull-v3
+      path: demos/MetaWorld-stick-pull-v3_metaworld_3.npz
+      env_id: MetaWorld-stick-pull-v3
+      <<: *scripted3
+  callback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-stick-pull-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+
+MetaWorld-reach-v3:
+  n_timesteps: 50000
+  policy: "sb3_demos.IBRLTD3Policy"
+  learning_rate: !!float 3e-4
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.01
+  learning_starts: 1000
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: "normal"
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
+  replay_buffer_kwargs:
+    demo_ratio: 0.25
+    n_steps: 3
+    gamma: 0.99
+    demos: &demos-reach-v3
+      path: demos/MetaWorld-reach-v3_metaworld_10.npz
+      env_id: MetaWorld-reach-v3
+      <<: &scripted10 {expert: metaworld, n_episodes: 10, noise_std: 0.0, seed: 0, only_successful: true}
+  callback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-reach-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+
+MetaWorld-push-v3:
+  n_timesteps: 50000
+  policy: "sb3_demos.IBRLTD3Policy"
+  learning_rate: !!float 3e-4
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.01
+  learning_starts: 1000
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: "normal"
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
+  replay_buffer_kwargs:
+    demo_ratio: 0.25
+    n_steps: 3
+    gamma: 0.99
+    demos: &demos-push-v3
+      path: demos/MetaWorld-push-v3_metaworld_10.npz
+      env_id: MetaWorld-push-v3
+      <<: *scripted10
+  callback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-push-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+
+MetaWorld-pick-place-v3:
+  n_timesteps: 50000
+  policy: "sb3_demos.IBRLTD3Policy"
+  learning_rate: !!float 3e-4
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.01
+  learning_starts: 1000
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: "normal"
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
+  replay_buffer_kwargs:
+    demo_ratio: 0.25
+    n_steps: 3
+    gamma: 0.99
+    demos: &demos-pick-place-v3
+      path: demos/MetaWorld-pick-place-v3_metaworld_10.npz
+      env_id: MetaWorld-pick-place-v3
+      <<: *scripted10
+  callback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-pick-place-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+
+MetaWorld-door-open-v3:
+  n_timesteps: 50000
+  policy: "sb3_demos.IBRLTD3Policy"
+  learning_rate: !!float 3e-4
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.01
+  learning_starts: 1000
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: "normal"
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
+  replay_buffer_kwargs:
+    demo_ratio: 0.25
+    n_steps: 3
+    gamma: 0.99
+    demos: &demos-door-open-v3
+      path: demos/MetaWorld-door-open-v3_metaworld_10.npz
+      env_id: MetaWorld-door-open-v3
+      <<: *scripted10
+  callback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-door-open-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+
+MetaWorld-drawer-open-v3:
+  n_timesteps: 50000
+  policy: "sb3_demos.IBRLTD3Policy"
+  learning_rate: !!float 3e-4
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.01
+  learning_starts: 1000
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: "normal"
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
+  replay_buffer_kwargs:
+    demo_ratio: 0.25
+    n_steps: 3
+    gamma: 0.99
+    demos: &demos-drawer-open-v3
+      path: demos/MetaWorld-drawer-open-v3_metaworld_10.npz
+      env_id: MetaWorld-drawer-open-v3
+      <<: *scripted10
+  callback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-drawer-open-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+
+MetaWorld-hammer-v3:
+  n_timesteps: 50000
+  policy: "sb3_demos.IBRLTD3Policy"
+  learning_rate: !!float 3e-4
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.01
+  learning_starts: 1000
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: "normal"
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
+  replay_buffer_kwargs:
+    demo_ratio: 0.25
+    n_steps: 3
+    gamma: 0.99
+    demos: &demos-hammer-v3
+      path: demos/MetaWorld-hammer-v3_metaworld_10.npz
+      env_id: MetaWorld-hammer-v3
+      <<: *scripted10
+  callback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-hammer-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+
+MetaWorld-peg-insert-side-v3:
+  n_timesteps: 50000
+  policy: "sb3_demos.IBRLTD3Policy"
+  learning_rate: !!float 3e-4
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.01
+  learning_starts: 1000
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: "normal"
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
+  replay_buffer_kwargs:
+    demo_ratio: 0.25
+    n_steps: 3
+    gamma: 0.99
+    demos: &demos-peg-insert-side-v3
+      path: demos/MetaWorld-peg-insert-side-v3_metaworld_10.npz
+      env_id: MetaWorld-peg-insert-side-v3
+      <<: *scripted10
+  callback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-peg-insert-side-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+
+MetaWorld-disassemble-v3:
+  n_timesteps: 50000
+  policy: "sb3_demos.IBRLTD3Policy"
+  learning_rate: !!float 3e-4
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.01
+  learning_starts: 1000
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: "normal"
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
+  replay_buffer_kwargs:
+    demo_ratio: 0.25
+    n_steps: 3
+    gamma: 0.99
+    demos: &demos-disassemble-v3
+      path: demos/MetaWorld-disassemble-v3_metaworld_10.npz
+      env_id: MetaWorld-disassemble-v3
+      <<: *scripted10
+  callback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-disassemble-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false

@@ -1,0 +1,62 @@
+"""rl_zoo3 runs of the Meta-World YAMLs: the scripted policy's demonstrations collected, IBRL trained, saved, enjoyed."""
+
+from __future__ import annotations
+
+import pickle
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from test_zoo_integration import run
+
+from sb3_demos.buffers.demo_buffer import DemoReplayBuffer
+from sb3_demos.data.demos import DemoDataset
+
+pytest.importorskip("metaworld")
+pytestmark = pytest.mark.integration
+ENV_ID = "MetaWorld-coffee-push-v3"
+
+
+def test_ibrl_yaml_collects_3_scripted_demos_trains_and_enjoys(repo: Path, tmp_path: Path) -> None:
+    run(
+        ["-m", "rl_zoo3.train", "--algo", "td3", "--env", ENV_ID, "--gym-packages", "sb3_demos_envs",
+         "--conf-file", str(repo / "hyperparams" / "td3_metaworld_ibrl.yml"), "-n", "300", "--seed", "1",
+         "--hyperparams", "learning_starts:100", "--eval-freq", "-1", "--save-replay-buffer", "--log-folder", "logs"],
+        tmp_path,
+    )  # fmt: skip
+    demos = DemoDataset.load(tmp_path / "demos" / f"{ENV_ID}_metaworld_3.npz")
+    assert demos.n_episodes == 3 and demos.metadata["expert"] == "metaworld"
+    assert demos.metadata["summary"]["success_rate"] == 1.0 and demos.terminated.sum() == 3  # ended on success
+    assert demos.observations.dtype == np.float32  # type: ignore[union-attr]
+    with (tmp_path / "logs" / "td3" / f"{ENV_ID}_1" / "replay_buffer.pkl").open("rb") as file:
+        buffer = pickle.load(file)
+    assert isinstance(buffer, DemoReplayBuffer) and buffer.n_demos == len(demos) and buffer.n_steps == 3
+    (tmp_path / "demos" / f"{ENV_ID}_metaworld_3.npz").unlink()  # the IL policy is saved with the model
+    result = run(
+        ["-m", "rl_zoo3.enjoy", "--algo", "td3", "--env", ENV_ID, "--gym-packages", "sb3_demos_envs",
+         "-f", "logs", "-n", "100", "--no-render"],
+        tmp_path,
+    )  # fmt: skip
+    assert "Success rate" in result.stdout  # rl_zoo3 reads is_success
+
+
+def test_the_demo_yamls_add_only_the_demonstrations_to_the_vanilla_one(repo: Path) -> None:
+    vanilla = yaml.safe_load((repo / "hyperparams" / "td3_metaworld.yml").read_text())
+    for name, extra_policy in (
+        ("td3_metaworld_demos.yml", "MlpPolicy"),
+        ("td3_metaworld_ibrl.yml", "sb3_demos.IBRLTD3Policy"),
+    ):
+        with_demos = yaml.safe_load((repo / "hyperparams" / name).read_text())
+        assert set(with_demos) == set(vanilla) and len(vanilla) == 12
+        for env_id, settings in vanilla.items():
+            other = dict(with_demos[env_id])
+            assert other.pop("policy") == extra_policy
+            kwargs = other.pop("replay_buffer_kwargs")
+            assert other.pop("replay_buffer_class") == "get_class_by_name('sb3_demos.DemoReplayBuffer')"
+            other.pop("callback")
+            expected = {key: value for key, value in settings.items() if key not in ("policy", "n_steps")}
+            assert other == expected, env_id
+            assert kwargs["n_steps"] == settings["n_steps"] and kwargs["gamma"] == settings["gamma"]
+            n_demos = 3 if settings["n_timesteps"] == 40_000 else 10
+            assert kwargs["demos"]["n_episodes"] == n_demos and kwargs["demos"]["env_id"] == env_id
