@@ -2,7 +2,9 @@
 
 A specification is one of
 
-* ``"ik"``: the env's inverse-kinematics expert (:class:`sb3_demos_envs.IKExpert`);
+* ``"ik"``: the env's inverse-kinematics expert (:class:`sb3_demos_envs.IKExpert`); on an env
+  that observes images and offers ``state_observation()`` (the pixel ids) it acts from that state
+  (:class:`~sb3_demos.data.privileged.PrivilegedExpert`);
 * ``"fetch"``: the scripted expert of the gymnasium-robotics Fetch env (Reach, Push,
   PickAndPlace; :mod:`sb3_demos_envs.fetch_experts`), chosen by the env's id;
 * ``"metaworld"``: Meta-World's own scripted policy of a ``MetaWorld-<task>`` env
@@ -37,6 +39,8 @@ from rl_zoo3 import ALGOS
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.save_util import load_from_zip_file
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+from sb3_demos.data.privileged import PrivilegedExpert, has_state
 
 
 class Predictor(Protocol):
@@ -142,7 +146,9 @@ def load_expert(spec: Any, env: gym.Env, expert_kwargs: dict[str, Any] | None = 
     if text == "ik":
         from sb3_demos_envs import IKExpert
 
-        return _build(IKExpert, kwargs, text, env)
+        expert = _build(IKExpert, kwargs, text, env)
+        # on an env that observes images (the pixel ids) the IK expert acts from the simulator's state
+        return PrivilegedExpert(expert, env) if has_state(env) else expert
     if text == "fetch":
         from sb3_demos_envs.fetch_experts import make_fetch_expert
 

@@ -48,6 +48,7 @@ from sb3_demos.data.demos import (
     unscale_actions,
 )
 from sb3_demos.data.experts import Predictor, load_expert
+from sb3_demos.data.privileged import PrivilegedExpert
 from sb3_demos.data.recipes import load_demos, save_demos
 from sb3_demos.policies.residual_wrapper import ResidualActionWrapper
 
@@ -254,6 +255,8 @@ class _Rollout:
         self.venv: VecEnv = env.venv if isinstance(env, VecNormalize) else env
         expert_env: Any = self.venv.envs[0] if hasattr(self.venv, "envs") else self.venv  # IKExpert also reads a VecEnv
         self.expert: Predictor = load_expert(expert, expert_env, expert_kwargs)
+        if isinstance(self.expert, PrivilegedExpert):  # it labels every env's state, not only the first one's
+            self.expert = self.expert.reading(self.venv)
         expert_space, space = getattr(self.expert, "action_space", None), model.action_space
         if (
             isinstance(expert_space, spaces.Box)
