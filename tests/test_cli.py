@@ -76,6 +76,14 @@ def test_bc_uses_the_shipped_entry_or_states_the_defaults(tmp_path: Path, capsys
     assert "TD3 with SB3's defaults and MultiInputPolicy" in capsys.readouterr().out
     assert type(goal.policy).__name__ == "MultiInputPolicy"
 
+    pixels = collect_demos("ReacherPenaltyPixels-v0", n_episodes=3, progress_bar=False, verbose=0).save(tmp_path / "px.npz")
+    cloned = tmp_path / "bc_pixels.zip"
+    cli_main(["bc", "--algo", "td3", "--env", "ReacherPenaltyPixels-v0", "--demos", str(pixels), "--output", str(cloned),
+              "--epochs", "1", "--no-progress-bar"])  # fmt: skip
+    assert "TD3 with SB3's defaults and CnnPolicy" in capsys.readouterr().out
+    model = TD3.load(cloned)
+    assert type(model.policy).__name__ == "CnnPolicy" and model.observation_space.shape == (3, 64, 64)  # transposed
+
     with pytest.raises(SystemExit) as error:
         cli_main(["bc", "--algo", "td3", "--env", "Pendulum-v1", "--demos", str(demos), "--output", str(output),
                   "--conf-file", str(tmp_path / "missing.yml")])  # fmt: skip

@@ -110,3 +110,17 @@ def test_integer_observations_and_actions_in_the_demo_buffer(space: spaces.Space
     np.testing.assert_array_equal(buffer.demo_part("observations").reshape(observations[:-1].shape), observations[:-1])
     batch = buffer.sample(16)
     assert batch.observations.shape == (16, *buffer.obs_shape)
+
+
+def test_a_recipe_without_noise_collects_discrete_actions_noise_free(tmp_path: Path) -> None:
+    from sb3_demos.data.recipes import DemoRecipe
+
+    spec = {"path": str(tmp_path / "cartpole.npz"), "env_id": "CartPole-v1", "n_episodes": 2,
+            "expert": "test_discrete_spaces:cartpole_expert"}  # fmt: skip
+    dataset = DemoRecipe.from_spec(spec).load_or_collect(progress_bar=False)  # default noise: none on Discrete
+    assert dataset.metadata["noise_std"] == 0.0 and dataset.actions.dtype == np.int64
+    DemoRecipe.from_spec(spec).check(dataset)  # the cached file matches the recipe that made it
+    box = DemoRecipe.from_spec({"path": str(tmp_path / "reacher.npz"), "env_id": "ReacherPenaltySparse-v0", "n_episodes": 1})
+    assert box.load_or_collect(progress_bar=False).metadata["noise_std"] == 0.1  # 0.1 on Box actions
+    with pytest.raises(ValueError, match=r"noise_std=0.0, the recipe asks for noise_std=0.5"):
+        DemoRecipe.from_spec({**spec, "noise_std": 0.5}).check(dataset)

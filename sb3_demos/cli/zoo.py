@@ -5,7 +5,8 @@
 module hands the YAML entry to an :class:`rl_zoo3.exp_manager.ExperimentManager` and uses its
 reading and preprocessing steps and its ``create_envs``, so a YAML means the same thing here and
 in ``rl_zoo3.train``. Where the file has no entry for the env (and no ``default`` entry), the
-algorithm's SB3 defaults are used, with ``MultiInputPolicy`` for Dict observations.
+algorithm's SB3 defaults are used, with ``MultiInputPolicy`` for Dict observations and ``CnnPolicy``
+for images (SB3's ``is_image_space``: uint8, channel-first or channel-last).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from gymnasium import spaces
+from stable_baselines3.common.preprocessing import is_image_space
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 from sb3_demos.cli.env_ids import import_env_packages
@@ -44,6 +46,13 @@ def default_conf_file(algo: str) -> Path | None:
         return get_path(algo)
     except ValueError:
         return None
+
+
+def default_policy(observation_space: spaces.Space) -> str:
+    """The SB3 policy for an observation space when a YAML has no entry: Dict, image or anything else."""
+    if isinstance(observation_space, spaces.Dict):
+        return "MultiInputPolicy"
+    return "CnnPolicy" if is_image_space(observation_space, check_channels=False) else "MlpPolicy"
 
 
 def make_zoo_model(
@@ -105,7 +114,7 @@ def make_zoo_model(
                     raise
         if entry is None:
             probe = manager.create_envs(1, no_log=True)
-            policy = "MultiInputPolicy" if isinstance(probe.observation_space, spaces.Dict) else "MlpPolicy"
+            policy = default_policy(probe.observation_space)
             probe.close()
             entry = {"policy": policy, "n_timesteps": 0}
             missing = f"no entry for {env_id} in {config}" if config else f"no shipped {algo}.yml"

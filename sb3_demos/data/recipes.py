@@ -11,9 +11,15 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from sb3_demos.data import minari_datasets
 from sb3_demos.data.demos import DemoDataset
 from sb3_demos.data.locks import exclusive
+
+
+#: The action noise of a recipe on Box actions when it names none (normalised units: 3 degrees of a Reacher step).
+DEFAULT_NOISE_STD = 0.1
 
 
 @dataclass
@@ -25,7 +31,8 @@ class DemoRecipe:
     :param env_id: env the demonstrations come from
     :param expert: expert specification (see :func:`sb3_demos.load_expert`)
     :param n_episodes: number of episodes
-    :param noise_std: action noise std, normalised units
+    :param noise_std: action noise std, normalised units; ``None`` (the default): 0.1 on Box actions,
+        none on discrete ones (where noise is an error), as :func:`~sb3_demos.dagger` chooses
     :param seed: collection seed
     :param env_kwargs: keyword arguments for ``gym.make``
     :param expert_kwargs: keyword arguments of the expert's class, e.g. ``{"max_cartesian_step": 20}``
@@ -37,7 +44,7 @@ class DemoRecipe:
     env_id: str
     expert: str = "ik"
     n_episodes: int = 1000
-    noise_std: float = 0.1
+    noise_std: float | None = None
     seed: int = 0
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     expert_kwargs: dict[str, Any] | None = None
@@ -60,15 +67,22 @@ class DemoRecipe:
             raise ValueError(f"a demonstration recipe needs {sorted(missing)}")
         return cls(**spec)
 
+    def resolved_noise_std(self, discrete_actions: bool) -> float:
+        """``noise_std``, or for ``None`` its default for the action space (0.1 on Box, 0 on discrete actions)."""
+        if self.noise_std is not None:
+            return self.noise_std
+        return 0.0 if discrete_actions else DEFAULT_NOISE_STD
+
     def check(self, dataset: DemoDataset) -> None:
         """Raise ``ValueError`` if a cached file was made from another recipe."""
         from sb3_demos.data.collection import COLLECTION_DEFAULTS
 
         dataset.check_env_id(self.env_id)
         recorded = dataset.metadata
+        discrete = not np.issubdtype(dataset.actions.dtype, np.floating)
         for key in ("expert", "n_episodes", "noise_std", "seed", "env_kwargs", *COLLECTION_DEFAULTS):
             value = recorded.get(key, COLLECTION_DEFAULTS.get(key))
-            wanted = getattr(self, key)
+            wanted = self.resolved_noise_std(discrete) if key == "noise_std" else getattr(self, key)
             if key == "expert_kwargs":
                 wanted = wanted or None  # collect_demos records {} as None
             if value != wanted:
@@ -76,6 +90,15 @@ class DemoRecipe:
                     f"{self.path} was collected with {key}={value!r}, the recipe asks for "
                     f"{key}={getattr(self, key)!r}; delete it to collect it again"
                 )
+
+    def _discrete_actions(self) -> bool:
+        import gymnasium as gym
+        from gymnasium import spaces
+
+        env = gym.make(self.env_id, **self.env_kwargs)
+        discrete = not isinstance(env.action_space, spaces.Box)
+        env.close()
+        return discrete
 
     def load_or_collect(self, progress_bar: bool = True) -> DemoDataset:
         """The cached file, checked against the recipe, or a new collection saved there.
@@ -102,6 +125,8 @@ class DemoRecipe:
             settings = {k: v for k, v in asdict(self).items() if k != "path"}
             from sb3_demos.data.collection import collect_demos  # imports SB3: only when collecting
 
+            if self.noise_std is None:
+                settings["noise_std"] = self.resolved_noise_std(self._discrete_actions())
             dataset = collect_demos(progress_bar=progress_bar, **settings)
             save_demos(dataset, self.path)
         print(f"saved demonstrations to {self.path}")
