@@ -109,21 +109,30 @@ def _at(curve: dict, step: int) -> float:
     return float(np.asarray(curve["returns"])[index[0]]) if len(index) else float("nan")
 
 
+def header(checkpoints: tuple[int, ...] | list[int], columns: list[str]) -> list[str]:
+    """The first two lines of a table of return curves: setting, seeds, one column per checkpoint, then ``columns``."""
+    names = ["setting", "seeds", *(f"return at {s // 1000}k (mean; min)" for s in checkpoints), *columns]
+    return ["| " + " | ".join(names) + " |", "|" + "---|" * len(names)]
+
+
+def checkpoint_cells(curves: dict[int, dict], checkpoints: tuple[int, ...] | list[int]) -> list[str]:
+    """Mean and minimum over the seeds of the return at each checkpoint (NaN where a curve has no evaluation there)."""
+    cells = []
+    for step in checkpoints:
+        values = np.array([_at(c, step) for c in curves.values()])
+        cells.append(f"{values.mean():.0f}; {values.min():.0f}")
+    return cells
+
+
 def report(seeds: range) -> str:
-    rows = [
-        "| setting | seeds | " + " | ".join(f"return at {s // 1000}k (mean; min)" for s in CHECKPOINTS)
-        + " | seeds >= 200 by 20k | never < 200 after 10k | first >= 200 (median) | wall per run |",
-        "|---|---|" + "---|" * (len(CHECKPOINTS) + 4),
-    ]  # fmt: skip
+    columns = ["seeds >= 200 by 20k", "never < 200 after 10k", "first >= 200 (median)", "wall per run"]
+    rows = header(CHECKPOINTS, columns)
     for key, (name, conf) in SETTINGS.items():
         curves = load(key, seeds)
         if not curves:
             rows.append(f"| {name} (`{conf}`) | 0 of {len(seeds)} | " + "not run yet | " * (len(CHECKPOINTS) + 4))
             continue
-        cells = []
-        for step in CHECKPOINTS:
-            values = np.array([_at(c, step) for c in curves.values()])
-            cells.append(f"{values.mean():.0f}; {values.min():.0f}")
+        cells = checkpoint_cells(curves, CHECKPOINTS)
         by_20k = sum(
             any(r >= 200 for t, r in zip(c["timesteps"], c["returns"], strict=True) if t <= 20_000) for c in curves.values()
         )

@@ -23,7 +23,7 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from lunar_lander import RESULTS, load, record
+from lunar_lander import RESULTS, checkpoint_cells, header, load, record
 from report import machine, write_section
 from zoo_runs import Run, run_all
 
@@ -45,22 +45,13 @@ def runs(seeds: range, settings: list[str], n_timesteps: int) -> list[Run]:
 
 def report(seeds: range, n_timesteps: int) -> str:
     checkpoints = [step for step in (10_000, 20_000, 30_000, 50_000, 100_000) if step <= n_timesteps]
-    rows = [
-        "| setting | seeds | " + " | ".join(f"return at {s // 1000}k (mean; min)" for s in checkpoints)
-        + " | seeds >= 200 by 30k | first >= 200 (median) | never < 200 after first | wall per run |",
-        "|---|---|" + "---|" * (len(checkpoints) + 4),
-    ]  # fmt: skip
+    rows = header(checkpoints, ["seeds >= 200 by 30k", "first >= 200 (median)", "never < 200 after first", "wall per run"])
     for key, (name, conf) in SETTINGS.items():
         curves = load(key, seeds)
         if not curves:
             rows.append(f"| {name} (`{conf}`) | 0 of {len(seeds)} | " + "not run yet | " * (len(checkpoints) + 4))
             continue
-        cells = []
-        for step in checkpoints:
-            values = np.array(
-                [dict(zip(c["timesteps"], c["returns"], strict=True)).get(step, np.nan) for c in curves.values()]
-            )
-            cells.append(f"{np.mean(values):.0f}; {np.min(values):.0f}")
+        cells = checkpoint_cells(curves, checkpoints)
         firsts = [
             next((t for t, r in zip(c["timesteps"], c["returns"], strict=True) if r >= 200), None) for c in curves.values()
         ]
@@ -74,7 +65,7 @@ def report(seeds: range, n_timesteps: int) -> str:
         wall = np.nanmean([c["wall_seconds"] for c in curves.values()])
         rows.append(
             f"| {name} (`{conf}`) | {len(curves)} of {len(seeds)} | " + " | ".join(cells)
-            + f" | {by_30k}/{len(curves)} | {first} | {kept}/{len(reached) or len(curves)} | {wall / 60:.1f} min |"
+            + f" | {by_30k}/{len(curves)} | {first} | {f"{kept}/{len(reached)}" if reached else "-"} | {wall / 60:.1f} min |"
         )  # fmt: skip
     return "\n".join(rows)
 
