@@ -63,9 +63,10 @@ def report(seeds: range, n_timesteps: int) -> str:
         reached = [f for f in firsts if f is not None]
         first = f"{int(np.median(reached))} ({len(reached)}/{len(curves)})" if reached else f"never (0/{len(curves)})"
         wall = np.nanmean([c["wall_seconds"] for c in curves.values()])
+        held = f"{kept}/{len(reached)}" if reached else "-"
         rows.append(
             f"| {name} (`{conf}`) | {len(curves)} of {len(seeds)} | " + " | ".join(cells)
-            + f" | {by_30k}/{len(curves)} | {first} | {f"{kept}/{len(reached)}" if reached else "-"} | {wall / 60:.1f} min |"
+            + f" | {by_30k}/{len(curves)} | {first} | {held} | {wall / 60:.1f} min |"
         )  # fmt: skip
     return "\n".join(rows)
 
