@@ -60,3 +60,19 @@ def test_the_demo_yamls_add_only_the_demonstrations_to_the_vanilla_one(repo: Pat
             assert kwargs["n_steps"] == settings["n_steps"] and kwargs["gamma"] == settings["gamma"]
             n_demos = 3 if settings["n_timesteps"] == 40_000 else 10
             assert kwargs["demos"]["n_episodes"] == n_demos and kwargs["demos"]["env_id"] == env_id
+
+
+@pytest.mark.parametrize(
+    ("conf", "buffer_class"), [("td3_metaworld.yml", "NStepReplayBuffer"), ("td3_metaworld_demos.yml", "DemoReplayBuffer")]
+)
+def test_vanilla_and_demo_yamls_train_with_3_step_returns(conf: str, buffer_class: str, repo: Path, tmp_path: Path) -> None:
+    run(
+        ["-m", "rl_zoo3.train", "--algo", "td3", "--env", "MetaWorld-reach-v3", "--gym-packages", "sb3_demos_envs",
+         "--conf-file", str(repo / "hyperparams" / conf), "-n", "200", "--seed", "1",
+         "--hyperparams", "learning_starts:100", "--eval-freq", "-1", "--save-replay-buffer", "--log-folder", "logs"],
+        tmp_path,
+    )  # fmt: skip
+    with (tmp_path / "logs" / "td3" / "MetaWorld-reach-v3_1" / "replay_buffer.pkl").open("rb") as file:
+        buffer = pickle.load(file)
+    assert type(buffer).__name__ == buffer_class and buffer.n_steps == 3 and buffer.gamma == 0.99
+    assert buffer.pos == 200
