@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -96,3 +98,37 @@ def test_dagger_labels_pixel_rollouts_from_the_state() -> None:
         np.testing.assert_array_equal(dataset.actions[dataset.episode_ids == episode], reference.actions)
     # round 1 ran the untrained clone: its states are labelled from the state too (the IK expert's actions there)
     assert np.abs(dataset.actions[dataset.episode_ids >= 2]).max() > 0.1
+
+
+def test_the_bc_recipe_and_the_demo_buffer_train_a_cnn_td3_from_pixel_demos(tmp_path: Path) -> None:
+    """BC initialisation, pre-heating, the BC term and the demo buffer on channel-last pixel demos, behind VecTransposeImage."""
+    import torch as th
+    from stable_baselines3 import TD3
+
+    from sb3_demos import BCCallback, BCRegularizerCallback, DemoBufferCallback, DemoReplayBuffer, PreheatCallback
+
+    path = collect_demos(PIXELS, n_episodes=2, noise_std=0.1, progress_bar=False, verbose=0).save(tmp_path / "px.npz")
+    venv = make_vec_env(PIXELS, n_envs=1, seed=0)
+    model = TD3(
+        "CnnPolicy", venv, batch_size=16, learning_starts=0, buffer_size=200, seed=0,
+        policy_kwargs={"net_arch": [32], "features_extractor_kwargs": {"features_dim": 16}, "share_features_extractor": True},
+        replay_buffer_class=DemoReplayBuffer, replay_buffer_kwargs={"demos": str(path), "demo_ratio": 0.5},
+    )  # fmt: skip
+    bc = BCCallback(str(path), n_epochs=2, batch_size=16, progress_bar=False, verbose=0)
+    preheat = PreheatCallback(n_steps=20)
+    actor_before: dict[str, th.Tensor] = {}
+
+    class Snapshot(DemoBufferCallback):
+        def _on_step(self) -> bool:
+            if self.num_timesteps == 1:
+                actor_before.update({k: v.clone() for k, v in self.model.actor.state_dict().items()})
+            return super()._on_step()
+
+    model.learn(40, callback=[Snapshot(), bc, preheat, BCRegularizerCallback(str(path), batch_size=16)])
+    assert bc.result is not None and len(bc.result.train_losses) == 2
+    buffer = model.replay_buffer
+    assert isinstance(buffer, DemoReplayBuffer) and buffer.n_demos == 42  # loaded by DemoBufferCallback, transposed
+    batch = buffer.sample(16)
+    assert batch.observations.shape == (16, 3, 64, 64) and batch.observations.dtype == th.uint8
+    changed = [k for k, v in model.actor.state_dict().items() if not th.equal(v, actor_before[k])]
+    assert changed  # trained after the pre-heating (the shared CNN trains with the critic throughout)
