@@ -101,7 +101,7 @@ def test_dagger_labels_pixel_rollouts_from_the_state() -> None:
 
 
 def test_the_bc_recipe_and_the_demo_buffer_train_a_cnn_td3_from_pixel_demos(tmp_path: Path) -> None:
-    """BC initialisation, pre-heating, the BC term and the demo buffer on channel-last pixel demos, behind VecTransposeImage."""
+    """BC initialisation, pre-heating, the BC term and the demo buffer on channel-last pixel demos behind VecTransposeImage."""
     import torch as th
     from stable_baselines3 import TD3
 
