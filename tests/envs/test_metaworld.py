@@ -206,3 +206,18 @@ def test_a_zero_residual_on_the_scripted_policy_is_the_policy() -> None:
         expected, *_ = reference.step(action)
         np.testing.assert_array_equal(info["base_action"], action)
     assert terminated and info["is_success"]
+
+
+def test_collect_from_the_command_line_keeps_the_successful_episodes(tmp_path: object) -> None:
+    from pathlib import Path
+
+    from sb3_demos.cli import main as cli_main
+    from sb3_demos.data.demos import DemoDataset
+
+    output = Path(str(tmp_path)) / "stick_pull.npz"
+    cli_main(["collect", "--env", "MetaWorld-stick-pull-v3", "--expert", "metaworld", "--episodes", "4", "--only-successful",
+              "--seed", "20000", "--output", str(output), "--no-progress-bar"])  # fmt: skip
+    demos = DemoDataset.load(output)
+    assert demos.n_episodes == 4 and demos.terminated.sum() == 4 and demos.rewards.sum() == 4.0
+    assert demos.metadata["expert"] == "metaworld" and demos.metadata["summary"]["success_rate"] == 1.0
+    assert demos.actions.dtype == np.float32 and np.abs(demos.actions).max() <= 1.0
