@@ -6,7 +6,10 @@ The same expert as ``benchmarks/lunar_lander.py`` (``gymnasium.envs.box2d.lunar_
 
 * **TD3 (vanilla)**: ``hyperparams/td3.yml``, rl_zoo3 2.9.2's own entry (learning_starts 10000);
 * **TD3 + demo buffer**: ``hyperparams/td3_ddpgfd.yml``, the same settings plus the demo buffer (a
-  quarter of every batch).
+  quarter of every batch);
+* **BC + pre-heating + BC term + demo buffer**: ``hyperparams/td3_bc.yml``, the same settings and
+  buffer plus the cloned actor at the start, 2000 steps of pre-heating, the actor's rate 1e-4
+  (warmed up) and the Q-filtered BC term; learning_starts 0 (see the entry's comment).
 
 Both evaluate the deterministic policy on 10 episodes every 2500 env steps (rl_zoo3's eval env).
 rl_zoo3's budget is 3e5 env steps; one run of its [400, 300] networks costs ~12 min per 30 000
@@ -32,6 +35,7 @@ EVAL_FREQ = 2500
 SETTINGS = {
     "td3_continuous": ("TD3 (vanilla, rl_zoo3's settings)", "td3.yml"),
     "ddpgfd_continuous": ("TD3 + demo buffer (50 heuristic episodes)", "td3_ddpgfd.yml"),
+    "bc_continuous": ("BC + pre-heating + BC term + demo buffer", "td3_bc.yml"),
 }
 
 

@@ -98,3 +98,53 @@ ReacherPenaltyRandom-v0:
     - sb3_demos.BCRegularizerCallback:
         alpha: 0.5
         demos: *random-dense-demos
+
+# LunarLanderContinuous-v3 from Gymnasium's heuristic (50 episodes, action noise std 0.1, the
+# recipe of hyperparams/td3_ddpgfd.yml's entry): rl_zoo3's own TD3 settings (hyperparams/td3.yml)
+# with this file's recipe, and the demo buffer of td3_ddpgfd.yml (a quarter of every batch) too:
+# - the actor cloned from the demonstrations at the start (at most 200 epochs, batch 512,
+#   patience 10), learning_starts 0 (rl_zoo3's 10000 random steps would replace it);
+# - 2000 env steps of critic pre-heating, then the actor's learning rate 1e-4 (rl_zoo3's 1e-3 is
+#   the critic's) warmed up from 0 over 2000 steps, and the Q-filtered BC term (TD3+BC's alpha 2.5)
+#   in the actor loss. In the pilot (seed 1) the actor's rate at 1e-3 and no warm-up lost the
+#   cloned lander within 500 steps of the release (-201 against the clone's 283).
+LunarLanderContinuous-v3:
+  n_timesteps: !!float 3e5
+  policy: "MlpPolicy"
+  gamma: 0.98
+  buffer_size: 200000
+  learning_starts: 0
+  noise_type: "normal"
+  noise_std: 0.1
+  gradient_steps: 1
+  train_freq: 1
+  learning_rate: !!float 1e-3
+  policy_kwargs: "dict(net_arch=[400, 300])"
+  replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
+  replay_buffer_kwargs:
+    demo_ratio: 0.25
+    demos: &lander-demos
+      path: demos/LunarLanderContinuous-v3_heuristic_50.npz
+      env_id: LunarLanderContinuous-v3
+      expert: "gymnasium.envs.box2d.lunar_lander:heuristic"
+      n_episodes: 50
+      noise_std: 0.1
+      seed: 0
+  callback:
+    - sb3_demos.DemoBufferCallback
+    - sb3_demos.BCCallback:
+        demos: *lander-demos
+        n_epochs: 200
+        batch_size: 512
+        patience: 10
+        progress_bar: false
+    - sb3_demos.PreheatCallback:
+        n_steps: 2000
+    - sb3_demos.ActorLearningRateCallback:
+        learning_rate: !!float 1e-4
+        warmup_steps: 2000
+        warmup_start: 2000
+    - sb3_demos.BCRegularizerCallback:
+        demos: *lander-demos
+        alpha: 2.5
+        q_filter: true
