@@ -61,8 +61,9 @@ def env_id(task: str) -> str:
     return f"MetaWorld-{task}"
 
 
-def runs(part: str, methods: list[str], n_seeds: int | None = None) -> list[Run]:
+def runs(part: str, methods: list[str], n_seeds: int | None = None, only: list[str] | None = None) -> list[Run]:
     tasks, n_timesteps, seeds, _ = PARTS[part]
+    tasks = tuple(task for task in tasks if only is None or task in only)
     return [
         Run(
             "td3",
@@ -242,6 +243,7 @@ def main() -> None:
     parser.add_argument("--part", nargs="+", choices=["experts", *PARTS], default=["experts", *PARTS])
     parser.add_argument("--methods", nargs="+", choices=list(METHODS), default=list(METHODS))
     parser.add_argument("--seeds", type=int, default=None, help="seeds 1..N (default: the part's 5 or 3)")
+    parser.add_argument("--tasks", nargs="+", default=None, help="only these tasks of the parts (a pilot)")
     parser.add_argument("--n-jobs", type=int, default=2)
     parser.add_argument("--report", action="store_true", help="only write the sections and the figure from what is kept")
     args = parser.parse_args()
@@ -250,7 +252,7 @@ def main() -> None:
         if "experts" in args.part:
             measure_experts()
         for part in grid:
-            print(run_all(runs(part, args.methods, args.seeds), RESULTS, -1, n_jobs=args.n_jobs, after=record))
+            print(run_all(runs(part, args.methods, args.seeds, args.tasks), RESULTS, -1, n_jobs=args.n_jobs, after=record))
     write_section("metaworld-experts", experts_report())
     parts = list(PARTS)
     drawn = figure(parts)
