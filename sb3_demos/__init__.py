@@ -59,6 +59,7 @@ _PUBLIC = {
     "ResidualSACPolicy": "sb3_demos.policies.residual",
     "ResidualTD3Policy": "sb3_demos.policies.residual",
     "ResidualTQCPolicy": "sb3_demos.policies.residual",
+    "SmallCNN": "sb3_demos.policies.small_cnn",
     "behaviour_clone": "sb3_demos.methods.bc",
     "collect_demos": "sb3_demos.data.collection",
     "dagger": "sb3_demos.methods.dagger",
@@ -123,6 +124,7 @@ __all__ = [
     "ResidualSACPolicy",
     "ResidualTD3Policy",
     "ResidualTQCPolicy",
+    "SmallCNN",
     "__version__",
     "behaviour_clone",
     "collect_demos",
@@ -203,6 +205,7 @@ if TYPE_CHECKING:  # the names as type checkers and IDEs see them
         ResidualTQCPolicy,
     )
     from sb3_demos.methods.preheat import PreheatCallback
+    from sb3_demos.policies.small_cnn import SmallCNN
     from sb3_demos.data.recipes import DemoRecipe, load_demos, save_demos
     from sb3_demos.policies.residual_wrapper import ResidualActionWrapper, demos_for_env
     from sb3_demos.cli.zoo import make_zoo_model
