@@ -250,6 +250,7 @@ def main() -> None:
     grid = [part for part in args.part if part in PARTS]
     if not args.report:
         import sb3_demos_envs  # noqa: F401  # registers the ids for the demonstrations collected here
+
         if "experts" in args.part:
             measure_experts()
         for part in grid:
