@@ -207,35 +207,37 @@ def grid_report(parts: list[str]) -> str:
 
 
 def figure(parts: list[str]) -> bool:
+    """Success against steps for every task with a recorded run (nothing drawn when there is none)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    tasks = [task for part in parts for task in PARTS[part][0]]
-    fig, axes = plt.subplots(2, (len(tasks) + 1) // 2, figsize=(3 * ((len(tasks) + 1) // 2), 5.5), squeeze=False)
-    drawn = False
-    for ax, task in zip(axes.flat, tasks, strict=False):
-        part = "ibrl" if task in IBRL_TASKS else "more"
+    cells = {
+        task: {method: load(method, task, PARTS[part][2]) for method in METHODS} for part in parts for task in PARTS[part][0]
+    }
+    tasks = [task for task, results in cells.items() if any(results.values())]
+    if not tasks:
+        return False
+    fig, axes = plt.subplots(1, len(tasks), figsize=(3.2 * len(tasks) + 1, 3), squeeze=False)
+    for ax, task in zip(axes.flat, tasks, strict=True):
         for method, (name, _) in METHODS.items():
-            results = load(method, task, PARTS[part][2])
+            results = cells[task][method]
             if results:
                 curves = np.array([r["success"] for r in results])
-                ax.plot(results[0]["timesteps"], curves.mean(0), label=f"{name} ({len(results)})")
+                ax.plot(results[0]["timesteps"], curves.mean(0), label=f"{name} ({len(results)} seed{'s' if len(results) > 1 else ''})")
                 ax.fill_between(results[0]["timesteps"], curves.min(0), curves.max(0), alpha=0.2)
-                drawn = True
         ax.set_title(task, fontsize=9)
         ax.set_ylim(-0.02, 1.02)
         ax.axhline(0.9, color="grey", lw=0.5, ls="--")
-    if drawn:
-        axes.flat[0].legend(fontsize=6)
-        fig.supxlabel("env steps")
-        fig.supylabel(f"held-out success ({N_CURVE} placements; mean, min-max over seeds)")
-        fig.tight_layout()
-        FIGURE.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(FIGURE, dpi=90)
+        ax.set_xlabel("env steps")
+        ax.legend(fontsize=6, loc="upper left")
+    axes.flat[0].set_ylabel(f"held-out success ({N_CURVE} placements)")
+    fig.tight_layout()
+    FIGURE.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(FIGURE, dpi=90)
     plt.close(fig)
-    return drawn
+    return True
 
 
 def main() -> None:
