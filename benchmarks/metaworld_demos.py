@@ -225,7 +225,11 @@ def figure(parts: list[str]) -> bool:
             results = cells[task][method]
             if results:
                 curves = np.array([r["success"] for r in results])
-                ax.plot(results[0]["timesteps"], curves.mean(0), label=f"{name} ({len(results)} seed{'s' if len(results) > 1 else ''})")
+                ax.plot(
+                    results[0]["timesteps"],
+                    curves.mean(0),
+                    label=f"{name} ({len(results)} seed{'s' if len(results) > 1 else ''})",
+                )
                 ax.fill_between(results[0]["timesteps"], curves.min(0), curves.max(0), alpha=0.2)
         ax.set_title(task, fontsize=9)
         ax.set_ylim(-0.02, 1.02)
