@@ -43,6 +43,13 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 from sb3_demos.data.privileged import PrivilegedExpert, has_state
 
 
+#: experts chosen by the env's id: spec -> (module, factory taking the id), imported when used
+BY_ENV_ID = {
+    "fetch": ("sb3_demos_envs.fetch_experts", "make_fetch_expert"),
+    "metaworld": ("sb3_demos_envs.metaworld_experts", "make_metaworld_expert"),
+}
+
+
 class Predictor(Protocol):
     def predict(
         self,
@@ -149,18 +156,11 @@ def load_expert(spec: Any, env: gym.Env, expert_kwargs: dict[str, Any] | None = 
         expert = _build(IKExpert, kwargs, text, env)
         # on an env that observes images (the pixel ids) the IK expert acts from the simulator's state
         return PrivilegedExpert(expert, env) if has_state(env) else expert
-    if text == "fetch":
-        from sb3_demos_envs.fetch_experts import make_fetch_expert
-
+    if text in BY_ENV_ID:  # a scripted expert chosen by the env's id
         if env.spec is None:
-            raise ValueError("the 'fetch' expert is chosen by the env's id, and this env has no spec")
-        return _build(make_fetch_expert, kwargs, text, env.spec.id)
-    if text == "metaworld":
-        from sb3_demos_envs.metaworld_experts import make_metaworld_expert
-
-        if env.spec is None:
-            raise ValueError("the 'metaworld' expert is chosen by the env's id, and this env has no spec")
-        return _build(make_metaworld_expert, kwargs, text, env.spec.id)
+            raise ValueError(f"the {text!r} expert is chosen by the env's id, and this env has no spec")
+        module, factory = BY_ENV_ID[text]
+        return _build(getattr(importlib.import_module(module), factory), kwargs, text, env.spec.id)
     prefix, _, rest = text.partition(":")
     if (prefix in ALGOS and rest) or text.endswith(".zip") or Path(text).is_file():
         _no_kwargs(kwargs, "a saved model")
