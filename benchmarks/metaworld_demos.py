@@ -1,10 +1,14 @@
 """Meta-World from a handful of scripted demonstrations: vanilla TD3 against the demonstration methods.
 
-Three parts (``--part``):
+Four parts (``--part``):
 
 * ``experts``: Meta-World's own scripted policy (``--expert metaworld``) on every one of the 50
   tasks, 50 held-out placements each (reset seeds 20 000 ..), through the registered ids (100 env
   steps of 2 simulator steps, ending on success): the demonstrators' own rates;
+* ``clone``: behaviour cloning alone (no env step) of ``td3_metaworld.yml``'s actor on 3, 10 and 50
+  successful scripted episodes of IBRL's four tasks, with the cloning settings of
+  ``td3_metaworld_ibrl.yml`` (1000 epochs, no validation split), on 50 held-out placements: how far
+  the demonstrations themselves generalise over new placements;
 * ``ibrl``: IBRL's four tasks (assembly, box-close, coffee-push, stick-pull) from **3**
   demonstrations, 40 000 env steps, seeds 1-5;
 * ``more``: eight more tasks (reach, push, pick-place, door-open, drawer-open, hammer,
@@ -36,7 +40,7 @@ from typing import Any
 import numpy as np
 from report import machine, write_section
 from stats import bootstrap_ci, iqm
-from zoo_runs import Run, run_all, wall_seconds
+from zoo_runs import Run, checkpoint_success, run_all
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results" / "metaworld"
@@ -55,6 +59,7 @@ METHODS = {
 }
 SAVE_FREQ, N_CURVE, N_FINAL = 2500, 20, 100
 CURVE_SEED, FINAL_SEED, EXPERT_SEED, N_EXPERT = 20_000, 30_000, 20_000, 50
+CLONE_SIZES = (3, 10, 50)
 
 
 def env_id(task: str) -> str:
@@ -90,26 +95,11 @@ def make_envs(task: str, n: int) -> list[Any]:
 
 def record(run: Run) -> None:
     """Evaluate a finished run's checkpoints and final model on held-out placements; keep the curve in git."""
-    from bc_quality import batched_success
-    from stable_baselines3 import TD3
-
     method, task = run.label.split("-", 1)
     path = RECORDED / method / task / f"seed{run.seed}.json"
     if path.exists():
         return
-    envs = make_envs(task, N_CURVE)
-    steps = list(range(SAVE_FREQ, run.n_timesteps + 1, SAVE_FREQ))
-    curve = [
-        batched_success(TD3.load(run.run_dir(RESULTS) / f"rl_model_{step}_steps.zip", device="cpu"), envs, N_CURVE, CURVE_SEED)
-        for step in steps
-    ]
-    final = TD3.load(run.run_dir(RESULTS) / f"{run.env_id}.zip", device="cpu")
-    data = {
-        "timesteps": steps,
-        "success": curve,
-        "final": batched_success(final, envs, N_FINAL, FINAL_SEED),
-        "wall_seconds": wall_seconds(run, RESULTS),
-    }
+    data = checkpoint_success(run, RESULTS, make_envs(task, N_CURVE), SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED))
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data))
 
@@ -132,6 +122,62 @@ def measure_experts() -> None:
         print(f"{task}: {success:.2f} in {rates[task]['seconds']:.0f} s", flush=True)
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps(rates, indent=1))
+
+
+def measure_clones() -> None:
+    """BC alone from :data:`CLONE_SIZES` scripted episodes of each of IBRL's tasks (kept in git, resumable per cell)."""
+    import torch as th
+    import yaml
+    from bc_quality import batched_success
+    from zoo_runs import REPO
+
+    from sb3_demos import behaviour_clone
+    from sb3_demos.cli.zoo import make_zoo_model
+    from sb3_demos.data.recipes import DemoRecipe
+
+    th.set_num_threads(1)
+    path = RECORDED / "clones.json"
+    rates = json.loads(path.read_text()) if path.exists() else {}
+    for task in IBRL_TASKS:
+        ibrl = yaml.safe_load((REPO / "hyperparams" / METHODS["ibrl"][1]).read_text())[env_id(task)]
+        cloning = {k: v for k, v in ibrl["callback"][1]["sb3_demos.IBRLCallback"].items() if k != "demos"}
+        recipe = {k: v for k, v in ibrl["callback"][1]["sb3_demos.IBRLCallback"]["demos"].items() if k != "path"}
+        for n in CLONE_SIZES:
+            key = f"{task}/{n}"
+            if key in rates:
+                continue
+            start = time.perf_counter()
+            demos = DemoRecipe.from_spec(
+                {**recipe, "n_episodes": n, "path": str(RESULTS / "demos" / f"{env_id(task)}_metaworld_{n}.npz")}
+            ).load_or_collect(progress_bar=False)
+            model = make_zoo_model("td3", env_id(task), REPO / "hyperparams" / METHODS["td3"][1], seed=0, verbose=0)
+            behaviour_clone(model, demos, **{**cloning, "verbose": 0})
+            success = batched_success(model, make_envs(task, 10), N_EXPERT, EXPERT_SEED)
+            rates[key] = {"success": success, "transitions": len(demos.actions), "seconds": time.perf_counter() - start}
+            print(f"BC {task} from {n} episodes: {success:.2f} in {rates[key]['seconds']:.0f} s", flush=True)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(rates, indent=1))
+
+
+def clones_report() -> str:
+    path = RECORDED / "clones.json"
+    if not path.exists():
+        return "BC alone: not measured yet (`--part clone`)."
+    rates = json.loads(path.read_text())
+    header = " | ".join(f"{n} episodes" for n in CLONE_SIZES)
+    rows = [f"| task | {header} |", "|---|" + "---|" * len(CLONE_SIZES)]
+    for task in IBRL_TASKS:
+        cells = [f"{rates[f'{task}/{n}']['success']:.2f}" if f"{task}/{n}" in rates else "not run yet" for n in CLONE_SIZES]
+        rows.append(f"| {task} | " + " | ".join(cells) + " |")
+    return "\n".join(
+        [
+            f"`python benchmarks/metaworld_demos.py --part clone` ({machine()}): BC alone (no env step) of "
+            f"`{METHODS['td3'][1]}`'s actor on successful scripted episodes, the cloning settings of "
+            f"`{METHODS['ibrl'][1]}`; success on {N_EXPERT} held-out placements (reset seeds {EXPERT_SEED} ..).",
+            "",
+            *rows,
+        ]
+    )
 
 
 def load(method: str, task: str, n_seeds: int) -> list[dict[str, Any]]:
@@ -246,7 +292,7 @@ def figure(parts: list[str]) -> bool:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--part", nargs="+", choices=["experts", *PARTS], default=["experts", *PARTS])
+    parser.add_argument("--part", nargs="+", choices=["experts", "clone", *PARTS], default=["experts", "clone", *PARTS])
     parser.add_argument("--methods", nargs="+", choices=list(METHODS), default=list(METHODS))
     parser.add_argument("--seeds", type=int, default=None, help="seeds 1..N (default: the part's 5 or 3)")
     parser.add_argument("--tasks", nargs="+", default=None, help="only these tasks of the parts (a pilot)")
@@ -259,9 +305,12 @@ def main() -> None:
 
         if "experts" in args.part:
             measure_experts()
+        if "clone" in args.part:
+            measure_clones()
         for part in grid:
             print(run_all(runs(part, args.methods, args.seeds, args.tasks), RESULTS, -1, n_jobs=args.n_jobs, after=record))
     write_section("metaworld-experts", experts_report())
+    write_section("metaworld-clones", clones_report())
     parts = list(PARTS)
     drawn = figure(parts)
     note = (

@@ -225,3 +225,33 @@ def training_episodes(run: Run, root: Path) -> dict[str, np.ndarray]:
         "returns": column("r"),
         **{name: column(name) for name in ("distance", "is_success", "penalty_steps")},
     }
+
+
+def checkpoint_success(
+    run: Run, root: Path, envs: list[Any], save_freq: int, curve: tuple[int, int], final: tuple[int, int]
+) -> dict[str, Any]:
+    """Held-out success of a finished TD3 run's checkpoints (``--save-freq save_freq``) and of its final model.
+
+    :param run: the finished run
+    :param root: the benchmark's results folder
+    :param envs: envs of the run's id, stepped together (:func:`bc_quality.batched_success`)
+    :param save_freq: the checkpoint interval the run was given
+    :param curve: ``(n_episodes, first_reset_seed)`` of each checkpoint's evaluation
+    :param final: ``(n_episodes, first_reset_seed)`` of the final model's
+    :return: ``timesteps``, ``success`` (one per checkpoint), ``final`` and the run's ``wall_seconds``
+    """
+    from bc_quality import batched_success
+    from stable_baselines3 import TD3
+
+    steps = list(range(save_freq, run.n_timesteps + 1, save_freq))
+    folder = run.run_dir(root)
+    successes = [
+        batched_success(TD3.load(folder / f"rl_model_{step}_steps.zip", device="cpu"), envs, *curve) for step in steps
+    ]
+    model = TD3.load(folder / f"{run.env_id}.zip", device="cpu")
+    return {
+        "timesteps": steps,
+        "success": successes,
+        "final": batched_success(model, envs, *final),
+        "wall_seconds": wall_seconds(run, root),
+    }

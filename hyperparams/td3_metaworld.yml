@@ -3,9 +3,10 @@
 # baseline of hyperparams/td3_metaworld_demos.yml and td3_metaworld_ibrl.yml, which add the
 # demonstrations and nothing else. `pip install "sb3-demos[metaworld]"`.
 # Settings: IBRL's where TD3 has the knob (batch 256, gamma 0.99, tau 0.01, 3-step returns,
-# exploration noise std 0.1), SB3's TD3 otherwise (target smoothing 0.2, clip 0.5, policy delay 2),
-# with net_arch [256, 256] and learning rate 3e-4 (IBRL: 1e-4 with 1024-wide networks; a CPU
-# budget) and 1000 uniformly random steps before learning (IBRL: 50 warm-up episodes). Not tuned.
+# exploration noise std 0.1, one gradient step per 2 env steps: train_freq 2), SB3's TD3
+# otherwise (target smoothing 0.2, clip 0.5, policy delay 2), with net_arch [256, 256] and
+# learning rate 3e-4 (IBRL: 1e-4 with 1024-wide networks; a CPU budget) and 1000 uniformly random
+# steps before learning (IBRL: 50 warm-up episodes). Not tuned.
 # Budgets: the issue's, 40 000 env steps on IBRL's four tasks, 50 000 on the eight others.
 
 MetaWorld-assembly-v3: &td3-metaworld
@@ -17,7 +18,7 @@ MetaWorld-assembly-v3: &td3-metaworld
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   n_steps: 3
   noise_type: "normal"

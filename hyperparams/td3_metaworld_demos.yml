@@ -14,7 +14,7 @@ MetaWorld-assembly-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -40,7 +40,7 @@ MetaWorld-box-close-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -66,7 +66,7 @@ MetaWorld-coffee-push-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -92,7 +92,7 @@ MetaWorld-stick-pull-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -118,7 +118,7 @@ MetaWorld-reach-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -144,7 +144,7 @@ MetaWorld-push-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -170,7 +170,7 @@ MetaWorld-pick-place-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -196,7 +196,7 @@ MetaWorld-door-open-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -222,7 +222,7 @@ MetaWorld-drawer-open-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -248,7 +248,7 @@ MetaWorld-hammer-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -274,7 +274,7 @@ MetaWorld-peg-insert-side-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -300,7 +300,7 @@ MetaWorld-disassemble-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1

@@ -13,7 +13,7 @@ MetaWorld-assembly-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -44,7 +44,7 @@ MetaWorld-box-close-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -75,7 +75,7 @@ MetaWorld-coffee-push-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -106,7 +106,7 @@ MetaWorld-stick-pull-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -137,7 +137,7 @@ MetaWorld-reach-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -168,7 +168,7 @@ MetaWorld-push-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -199,7 +199,7 @@ MetaWorld-pick-place-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -230,7 +230,7 @@ MetaWorld-door-open-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -261,7 +261,7 @@ MetaWorld-drawer-open-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -292,7 +292,7 @@ MetaWorld-hammer-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -323,7 +323,7 @@ MetaWorld-peg-insert-side-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
@@ -354,7 +354,7 @@ MetaWorld-disassemble-v3:
   gamma: 0.99
   tau: 0.01
   learning_starts: 1000
-  train_freq: 1
+  train_freq: 2
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.1
