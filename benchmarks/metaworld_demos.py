@@ -16,16 +16,18 @@ Four parts (``--part``):
 
 Every run is stock ``rl_zoo3.train`` with a shipped YAML (``--methods``): ``td3``
 (``hyperparams/td3_metaworld.yml``, vanilla), ``demos`` (``td3_metaworld_demos.yml``, the best
-demonstration method found) and ``ibrl`` (``td3_metaworld_ibrl.yml``, IBRL as implemented here),
-the same TD3 settings but the demonstrations. rl_zoo3's own evaluation is off (its eval env is
-seeded like the training env, so it would replay training placements); a checkpoint every 2500
-steps is evaluated on the same 20 held-out placements (reset seeds 20 000 ..) and the final model
-on 100 others (reset seeds 30 000 ..), deterministic actions.
+demonstration method found), ``ibrl`` (``td3_metaworld_ibrl.yml``, IBRL as implemented here), the
+same TD3 settings but the demonstrations, and ``residual`` (``td3_metaworld_residual.yml``: residual
+TD3 on the scripted policy, which it queries at every step: not a few-demonstration method).
+rl_zoo3's own evaluation is off (its eval env is seeded like the training env, so it would replay
+training placements); a checkpoint every 2500 steps is evaluated on the same 20 held-out
+placements (reset seeds 20 000 ..) and the final model on 100 others (reset seeds 30 000 ..),
+deterministic actions.
 
 Resumable: runs live under ``benchmarks/results/metaworld`` (ignored by git); a finished run's
 curve is kept in git under ``benchmarks/recorded/metaworld/<method>/<task>/seed<N>.json``, the
 experts' rates in ``benchmarks/recorded/metaworld/experts.json``; ``--report`` writes the
-sections ``metaworld-experts`` and ``metaworld`` of docs/benchmarks.md and the figure
+sections ``metaworld-experts``, ``metaworld-clones`` and ``metaworld`` of docs/benchmarks.md and the figure
 ``docs/figures/metaworld.png`` from them. ``--n-jobs`` runs at a time, one torch thread each.
 """
 
@@ -56,6 +58,7 @@ METHODS = {
     "td3": ("TD3 (vanilla)", "td3_metaworld.yml"),
     "demos": ("TD3 + demonstrations (td3_metaworld_demos.yml)", "td3_metaworld_demos.yml"),
     "ibrl": ("IBRL as implemented here", "td3_metaworld_ibrl.yml"),
+    "residual": ("residual TD3 on the scripted policy (queried every step)", "td3_metaworld_residual.yml"),
 }
 SAVE_FREQ, N_CURVE, N_FINAL = 2500, 20, 100
 CURVE_SEED, FINAL_SEED, EXPERT_SEED, N_EXPERT = 20_000, 30_000, 20_000, 50

@@ -76,3 +76,42 @@ def test_vanilla_and_demo_yamls_train_with_3_step_returns(conf: str, buffer_clas
         buffer = pickle.load(file)
     assert type(buffer).__name__ == buffer_class and buffer.n_steps == 3 and buffer.gamma == 0.99
     assert buffer.pos == 200
+
+
+def test_the_residual_yaml_changes_only_what_the_residual_needs(repo: Path) -> None:
+    vanilla = yaml.safe_load((repo / "hyperparams" / "td3_metaworld.yml").read_text())
+    residual = yaml.safe_load((repo / "hyperparams" / "td3_metaworld_residual.yml").read_text())
+    assert set(residual) == set(vanilla)
+    for env_id, settings in vanilla.items():
+        other = dict(residual[env_id])
+        assert other.pop("policy") == "sb3_demos.ResidualTD3Policy"
+        assert other.pop("env_wrapper") == [{"sb3_demos.ResidualActionWrapper": {"base": "metaworld", "residual_scale": 0.2}}]
+        assert other.pop("callback") == [{"sb3_demos.PreheatCallback": {"n_steps": 1000, "noise_scale": 1.0}}]
+        assert other.pop("learning_starts") == 0
+        assert other.pop("noise_std") * 0.2 == pytest.approx(settings["noise_std"])  # the same noise in action units
+        expected = {key: value for key, value in settings.items() if key not in ("policy", "learning_starts", "noise_std")}
+        assert other == expected, env_id
+
+
+def test_the_residual_yaml_starts_from_the_scripted_policy(repo: Path, tmp_path: Path) -> None:
+    run(
+        ["-m", "rl_zoo3.train", "--algo", "td3", "--env", "MetaWorld-reach-v3", "--gym-packages", "sb3_demos_envs",
+         "--conf-file", str(repo / "hyperparams" / "td3_metaworld_residual.yml"), "-n", "200", "--seed", "1",
+         "--eval-freq", "-1", "--log-folder", "logs"],
+        tmp_path,
+    )  # fmt: skip
+    import gymnasium as gym
+    from stable_baselines3 import TD3
+
+    import sb3_demos_envs  # noqa: F401
+    from sb3_demos import ResidualActionWrapper
+    from sb3_demos_envs.metaworld_experts import MetaWorldExpert
+
+    model = TD3.load(tmp_path / "logs" / "td3" / "MetaWorld-reach-v3_1" / "MetaWorld-reach-v3.zip", device="cpu")
+    env = ResidualActionWrapper(gym.make("MetaWorld-reach-v3"), base="metaworld", residual_scale=0.2)
+    obs, _ = env.reset(seed=3)
+    residual, _ = model.predict(obs, deterministic=True)
+    assert np.all(np.abs(residual) <= 1) and np.allclose(residual, 0)  # the actor is frozen for the first 1000 steps
+    scripted, _ = MetaWorldExpert("reach-v3").predict(obs[None], deterministic=True)
+    info = env.step(residual)[4]
+    np.testing.assert_array_equal(info["base_action"], scripted[0])  # what was executed: the scripted action
