@@ -36,6 +36,7 @@ _PUBLIC = {
     "BCRegularizerCallback": "sb3_demos.methods.bc",
     "BCResult": "sb3_demos.methods.bc",
     "DQfDCallback": "sb3_demos.methods.dqfd",
+    "CriticEncoderTD3Policy": "sb3_demos.policies.critic_encoder",
     "DaggerResult": "sb3_demos.methods.dagger",
     "DemoBufferCallback": "sb3_demos.buffers.callbacks",
     "DemoDataset": "sb3_demos.data.demos",
@@ -100,6 +101,7 @@ __all__ = [
     "BCCallback",
     "BCRegularizerCallback",
     "BCResult",
+    "CriticEncoderTD3Policy",
     "DQfDCallback",
     "DaggerResult",
     "DemoBufferCallback",
@@ -180,6 +182,19 @@ if not any(isinstance(finder, _MovedModules) for finder in sys.meta_path):
     sys.meta_path.append(_MovedModules())
 
 
+class _Package(ModuleType):
+    """This package's module: importing a 0.1.0 path that is also a public name (``sb3_demos.dagger``) must not
+    rebind the public name (the function ``dagger``) to the module, as the import system does for a submodule."""
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if isinstance(value, ModuleType) and name in _PUBLIC and f"{self.__name__}.{name}" in MOVED:
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
+
+
 if TYPE_CHECKING:  # the names as type checkers and IDEs see them
     from sb3_demos.methods.bc import BCCallback, BCRegularizerCallback, BCResult, behaviour_clone
     from sb3_demos.buffers.demo_buffer import DemoReplayBuffer
@@ -205,6 +220,7 @@ if TYPE_CHECKING:  # the names as type checkers and IDEs see them
         ResidualTQCPolicy,
     )
     from sb3_demos.methods.preheat import PreheatCallback
+    from sb3_demos.policies.critic_encoder import CriticEncoderTD3Policy
     from sb3_demos.policies.small_cnn import SmallCNN
     from sb3_demos.data.recipes import DemoRecipe, load_demos, save_demos
     from sb3_demos.policies.residual_wrapper import ResidualActionWrapper, demos_for_env

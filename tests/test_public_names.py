@@ -67,3 +67,15 @@ def test_the_version_is_the_distributions() -> None:
     project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
     assert project["version"] == sb3_demos.__version__
     assert f"## {sb3_demos.__version__}" in (REPO / "CHANGELOG.md").read_text()
+
+
+def test_importing_an_old_module_path_keeps_the_public_function_of_the_same_name() -> None:
+    code = (
+        "import sb3_demos.dagger, sb3_demos\n"
+        "from sb3_demos import dagger\n"
+        "from sb3_demos.methods.dagger import dagger as function\n"
+        "assert dagger is function and sb3_demos.dagger is function, dagger\n"
+        "from sb3_demos.dagger import dagger as old, DaggerResult\n"  # 0.1.0's form
+        "assert old is function and DaggerResult is sb3_demos.DaggerResult\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
