@@ -5,7 +5,7 @@
 # (50 did as well as 1000 on the state task). Not yet measured (the pixel issue).
 ReacherPenaltyPixels-v0:
   n_timesteps: 10000
-  policy: "CnnPolicy"
+  policy: "sb3_demos.CriticEncoderTD3Policy"
   learning_rate: !!float 1e-3
   buffer_size: 10000
   batch_size: 128
@@ -16,7 +16,7 @@ ReacherPenaltyPixels-v0:
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.0667
-  policy_kwargs: "dict(net_arch=[256, 256], features_extractor_class=get_class_by_name('sb3_demos.SmallCNN'))"
+  policy_kwargs: "dict(net_arch=[256, 256], features_extractor_class=get_class_by_name('sb3_demos.SmallCNN'), features_extractor_kwargs=dict(random_shift=4))"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.5
@@ -29,7 +29,7 @@ ReacherPenaltyPixels-v0:
 
 ReacherPenaltyRandomPixels-v0:
   n_timesteps: 20000
-  policy: "CnnPolicy"
+  policy: "sb3_demos.CriticEncoderTD3Policy"
   learning_rate: !!float 1e-3
   buffer_size: 10000
   batch_size: 128
@@ -40,7 +40,7 @@ ReacherPenaltyRandomPixels-v0:
   gradient_steps: 1
   noise_type: "normal"
   noise_std: 0.0667
-  policy_kwargs: "dict(net_arch=[256, 256], features_extractor_class=get_class_by_name('sb3_demos.SmallCNN'))"
+  policy_kwargs: "dict(net_arch=[256, 256], features_extractor_class=get_class_by_name('sb3_demos.SmallCNN'), features_extractor_kwargs=dict(random_shift=4))"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.5

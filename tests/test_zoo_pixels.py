@@ -10,9 +10,10 @@ import pytest
 import torch as th
 import yaml
 from gymnasium import spaces
+from stable_baselines3 import TD3
 from test_zoo_integration import run
 
-from sb3_demos import DemoReplayBuffer, SmallCNN
+from sb3_demos import CriticEncoderTD3Policy, DemoReplayBuffer, SmallCNN
 from sb3_demos.data.demos import DemoDataset
 
 pytestmark = pytest.mark.integration
@@ -47,6 +48,9 @@ def test_pixel_ddpgfd_yaml_collects_image_demos_and_trains(repo: Path, tmp_path:
     assert isinstance(buffer, DemoReplayBuffer) and buffer.n_demos == len(demos) and buffer.pos == 130
     first = buffer.demo_storage.get("observations", np.arange(5))
     np.testing.assert_array_equal(first, demos.observations[:5].transpose(0, 3, 1, 2))  # type: ignore[union-attr]
+    model = TD3.load(tmp_path / "logs" / "td3" / f"{ENV_ID}_1" / f"{ENV_ID}.zip", device="cpu")
+    assert isinstance(model.policy, CriticEncoderTD3Policy)
+    assert model.policy.actor.features_extractor is model.policy.critic.features_extractor
 
 
 def test_the_pixel_yamls_differ_only_in_the_demo_parts(repo: Path) -> None:
@@ -58,4 +62,5 @@ def test_the_pixel_yamls_differ_only_in_the_demo_parts(repo: Path) -> None:
             k: v for k, v in with_demos[env_id].items() if k not in ("replay_buffer_class", "replay_buffer_kwargs", "callback")
         }
         assert other == settings
-        assert "SmallCNN" in settings["policy_kwargs"] and settings["policy"] == "CnnPolicy"
+        assert "SmallCNN" in settings["policy_kwargs"] and "random_shift=4" in settings["policy_kwargs"]
+        assert settings["policy"] == "sb3_demos.CriticEncoderTD3Policy"

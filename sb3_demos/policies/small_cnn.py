@@ -5,6 +5,11 @@ SB3's ``NatureCNN`` (three conv layers, 32-64-64 channels, a 512-unit linear lay
 64-unit linear layer) about 1.1 M, and a TD3 gradient step on a batch of images runs it on both
 observations and next observations, for the actor, the critics and their targets. In a YAML:
 ``policy_kwargs: "dict(features_extractor_class=get_class_by_name('sb3_demos.SmallCNN'))"``.
+
+``random_shift`` (DrQ's augmentation, Kostrikov et al. 2020) shifts each image of a batch by a
+random number of pixels, up to ``random_shift`` in each direction (edge pixels repeated), while the
+module is in training mode: SB3 puts the policy in training mode for its gradient steps only, so
+acting, evaluation and the target networks (always in evaluation mode) see the images unchanged.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ class SmallCNN(BaseFeaturesExtractor):
     :param features_dim: size of the output features
     :param channels: output channels of the two conv layers
     :param normalized_image: the images are already in [0, 1] floats (SB3's flag of the same name)
+    :param random_shift: largest random shift in pixels applied in training mode (0: none)
     """
 
     def __init__(
@@ -31,6 +37,7 @@ class SmallCNN(BaseFeaturesExtractor):
         features_dim: int = 64,
         channels: tuple[int, int] = (16, 32),
         normalized_image: bool = False,
+        random_shift: int = 0,
     ) -> None:
         if not isinstance(observation_space, spaces.Box) or not is_image_space(
             observation_space, check_channels=False, normalized_image=normalized_image
@@ -40,6 +47,9 @@ class SmallCNN(BaseFeaturesExtractor):
             raise ValueError(f"`features_dim` must be an integer >= 1, got {features_dim!r}")
         if len(channels) != 2 or any(isinstance(c, bool) or not isinstance(c, int) or c < 1 for c in channels):
             raise ValueError(f"`channels` must be two integers >= 1, got {channels!r}")
+        if isinstance(random_shift, bool) or not isinstance(random_shift, int) or random_shift < 0:
+            raise ValueError(f"`random_shift` must be an integer >= 0, got {random_shift!r}")
+        self.random_shift = random_shift
         shape = observation_space.shape
         if min(shape[1:]) < 20:
             raise ValueError(f"SmallCNN needs channel-first images of at least 20 x 20, got shape {shape}")
@@ -56,4 +66,18 @@ class SmallCNN(BaseFeaturesExtractor):
         self.linear = nn.Sequential(nn.Linear(n_flatten, features_dim), nn.ReLU())
 
     def forward(self, observations: th.Tensor) -> th.Tensor:
+        if self.training and self.random_shift:
+            observations = shift_images(observations, self.random_shift)
         return self.linear(self.cnn(observations))
+
+
+def shift_images(images: th.Tensor, max_shift: int) -> th.Tensor:
+    """Each image of a ``(n, c, h, w)`` batch moved by its own random offset in ``[-max_shift, max_shift]`` pixels
+    along each axis, the border pixels repeated into the uncovered strip."""
+    n, _, height, width = images.shape
+    padded = nn.functional.pad(images, (max_shift,) * 4, mode="replicate")
+    offsets = th.randint(0, 2 * max_shift + 1, (2, n, 1), device=images.device)
+    rows = (offsets[0] + th.arange(height, device=images.device))[:, :, None]  # (n, h, 1)
+    cols = (offsets[1] + th.arange(width, device=images.device))[:, None, :]  # (n, 1, w)
+    batch = th.arange(n, device=images.device)[:, None, None]
+    return padded.permute(0, 2, 3, 1)[batch, rows, cols].permute(0, 3, 1, 2)
