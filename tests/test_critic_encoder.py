@@ -85,3 +85,29 @@ def test_random_shift_moves_each_image_within_the_bound_and_only_in_training_mod
     assert not th.equal(cnn(x), cnn(x))
     with pytest.raises(ValueError, match="random_shift"):
         SmallCNN(gym.spaces.Box(0, 255, (3, 32, 32), np.uint8), random_shift=-1)
+
+
+def test_behaviour_cloning_trains_the_encoder_with_the_head() -> None:
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecTransposeImage
+    from test_bc_images import BrightnessEnv, demonstrations
+
+    from sb3_demos import behaviour_clone
+
+    dataset, brightness = demonstrations(with_vector=False)
+    venv = VecTransposeImage(DummyVecEnv([lambda: BrightnessEnv(with_vector=False)]))
+    model = TD3(CriticEncoderTD3Policy, venv, buffer_size=10, seed=0,
+                policy_kwargs={"net_arch": [32], "features_extractor_class": SmallCNN})  # fmt: skip
+    encoder = model.policy.critic.features_extractor
+    before = [p.detach().clone() for p in encoder.parameters()]
+    behaviour_clone(model, dataset, n_epochs=25, batch_size=32, validation_fraction=0.0, progress_bar=False, verbose=0)
+    assert all(not th.equal(b, p) for b, p in zip(before, encoder.parameters(), strict=True))
+    assert all(
+        th.equal(p, q)
+        for p, q in zip(encoder.parameters(), model.policy.critic_target.features_extractor.parameters(), strict=True)
+    )
+    actions, _ = model.predict(dataset.observations, deterministic=True)
+    assert (np.sign(actions[:, 0]) == np.where(brightness == 1, 1, -1)).mean() > 0.9
+    obs = th.as_tensor(dataset.observations[:4].transpose(0, 3, 1, 2)).float()  # type: ignore[union-attr]
+    model.policy.zero_grad(set_to_none=True)  # the cloning's last gradients
+    model.policy.actor(obs).sum().backward()  # outside the cloning: no gradient into the encoder again
+    assert all(p.grad is None for p in encoder.parameters())

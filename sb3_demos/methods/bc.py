@@ -44,6 +44,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from tqdm.auto import tqdm
 
+from sb3_demos.policies.critic_encoder import encoder_gradients
 from sb3_demos.methods.actor_critic import actor_optimizer, actor_parameters, deterministic_actions, is_off_policy, q_value
 from sb3_demos.data.recipes import load_demos
 from sb3_demos.data.demos import DemoDataset
@@ -178,7 +179,8 @@ def behaviour_clone(
         total = 0.0
         for start in range(0, len(order), batch_size):
             batch = order[start : start + batch_size]
-            loss = clone_loss(model, take_rows(train_obs, batch), train_act[batch])
+            with encoder_gradients(model):  # a CriticEncoderTD3Policy's clone trains its encoder too
+                loss = clone_loss(model, take_rows(train_obs, batch), train_act[batch])
             optimizer.zero_grad()
             loss.backward()
             optimizer.step()

@@ -9,7 +9,9 @@ the actor reads its features without gradient. :class:`CriticEncoderTD3Policy` i
 
 * the critics own the encoder and their optimiser trains it;
 * the actor holds the *same* encoder module and runs it under ``no_grad``; its optimiser holds
-  only its own layers (so the actor's loss, and behaviour cloning, train the head alone);
+  only its own layers, so the actor's loss (and the BC term added to it) trains the head alone.
+  Behaviour cloning (:func:`~sb3_demos.behaviour_clone`, before any RL) trains the encoder with
+  the head (:func:`encoder_gradients`), so a clone's encoder is where the critics start from;
 * the target actor and target critics share one target encoder, a Polyak copy (TD3's two soft
   updates both cover it, so its effective rate is ``2 * tau``, as SB3 notes for its shared
   encoder).
@@ -23,6 +25,8 @@ In a YAML: ``policy: "sb3_demos.CriticEncoderTD3Policy"`` (see ``hyperparams/td3
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import torch as th
@@ -32,12 +36,33 @@ from stable_baselines3.td3.policies import Actor, TD3Policy
 
 
 class DetachedEncoderActor(Actor):
-    """TD3's actor reading its (shared) features extractor without gradient."""
+    """TD3's actor reading its (shared) features extractor without gradient (with it inside :func:`encoder_gradients`)."""
+
+    encoder_gradient = False
 
     def forward(self, obs: th.Tensor) -> th.Tensor:
-        with th.no_grad():
+        with th.set_grad_enabled(self.encoder_gradient and th.is_grad_enabled()):
             features = self.extract_features(obs, self.features_extractor)
         return self.mu(features)
+
+
+@contextmanager
+def encoder_gradients(model: Any) -> Iterator[None]:
+    """Within it, the actor of a :class:`CriticEncoderTD3Policy` model passes gradients into the shared encoder.
+
+    Behaviour cloning uses it; for every other model it does nothing.
+
+    :param model: an SB3 model
+    """
+    actor = getattr(model, "actor", None)
+    if not isinstance(actor, DetachedEncoderActor):
+        yield
+        return
+    actor.encoder_gradient = True
+    try:
+        yield
+    finally:
+        actor.encoder_gradient = False
 
 
 class CriticEncoderTD3Policy(TD3Policy):
