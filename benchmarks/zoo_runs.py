@@ -56,14 +56,19 @@ class Run:
     def finished(self, root: Path) -> bool:
         """rl_zoo3 saved ``{env_id}.zip`` (once ``learn`` returned, i.e. after ``n_timesteps`` steps), from this YAML.
 
-        A finished run keeps a copy of the YAML it ran (``conf.yml``): when the YAML has changed
-        since (a shipped entry retuned), the run is stale and runs again. Runs from before the
-        copy was kept count as finished.
+        A finished run keeps a copy of the YAML it ran (``conf.yml``): when the run's entry has
+        changed since (a shipped entry retuned), the run is stale and runs again; comments and the
+        file's other entries do not count. Runs from before the copy was kept count as finished.
         """
+        import yaml
+
         if not (self.run_dir(root) / f"{self.env_id}.zip").is_file():
             return False
         ran = self.log_folder(root) / "conf.yml"
-        return not ran.exists() or ran.read_text() == self.conf_path().read_text()
+        if not ran.exists():
+            return True
+        entries = [yaml.safe_load(text) or {} for text in (ran.read_text(), self.conf_path().read_text())]
+        return bool(entries[0].get(self.env_id) == entries[1].get(self.env_id))
 
     def command(self, root: Path, eval_freq: int) -> list[str]:
         return [

@@ -2,7 +2,8 @@
 # term in the actor loss with the Q-filter: the term counts only on demonstrations the critic
 # rates above the actor's own action (sb3_demos.BCRegularizerCallback, q_filter: true,
 # TD3+BC's weight alpha 2.5; logs train/q_filter_kept). The same 1000 IK demonstrations feed both.
-# Not yet measured against the other methods on these ids (on FetchPush-v4: docs/benchmarks.md).
+# Measured against the other methods on the random-target id (docs/benchmarks.md "Random targets:
+# beyond DDPGfD") and on FetchPush-v4.
 # On ReacherPenaltyRandomSparse-v0 these are td3_ddpgfd.yml's settings from before its tuning
 # (hyperparams/td3.yml's TD3 settings, demo_ratio 0.5): the study tuned DDPGfD alone.
 

@@ -82,6 +82,8 @@ def test_resume_reruns_a_run_killed_after_its_first_evaluation(tmp_path: Path) -
     variant = Run("td3", "ReacherPenaltySparse-v0", str(conf), 0, 60, "variant")
     run_all([variant], tmp_path, eval_freq=30, n_jobs=1)
     assert variant.finished(tmp_path) and (variant.log_folder(tmp_path) / "conf.yml").read_text() == conf.read_text()
+    conf.write_text("# a comment changes nothing the run ran with\n" + conf.read_text())
+    assert variant.finished(tmp_path)
     conf.write_text(conf.read_text().replace("learning_starts: 100", "learning_starts: 50", 1))
     assert not variant.finished(tmp_path)
     assert run_all([variant], tmp_path, eval_freq=30, n_jobs=1).startswith("1 runs in") and variant.finished(tmp_path)
