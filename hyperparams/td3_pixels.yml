@@ -14,7 +14,7 @@
 # - a buffer of 10 000 transitions (24 KB each: observation and next observation; SB3's
 #   optimize_memory_usage would halve it but treats the 21-step time limit as a termination).
 # Measured (docs/benchmarks.md "Learning from pixels", benchmarks/pixels.py): on the fixed target
-# 0.00 held out until 10 000 steps on seed 1, 1.00 at 10 000 on seed 2.
+# >= 0.9 held out by 10 000 steps on 1 of 3 seeds (at 10 000).
 ReacherPenaltyPixels-v0: &td3-pixels
   n_timesteps: 10000
   policy: "sb3_demos.CriticEncoderTD3Policy"

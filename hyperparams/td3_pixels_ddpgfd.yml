@@ -3,7 +3,7 @@
 # records the images; action noise std 0.1), kept all run, half of every batch (the sparse
 # Reacher's demo ratio). 100 rather than td3_ddpgfd.yml's 1000 demonstrations: 12 KB per image
 # (50 did as well as 1000 on the state task). Measured (docs/benchmarks.md "Learning from pixels"):
-# on the fixed target 1.00 held out from the 2000-step checkpoint on.
+# on the fixed target >= 0.9 held out by 2000-3000 steps on 3 of 3 seeds.
 ReacherPenaltyPixels-v0:
   n_timesteps: 10000
   policy: "sb3_demos.CriticEncoderTD3Policy"
