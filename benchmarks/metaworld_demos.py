@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 from report import machine, write_section
 from stats import bootstrap_ci, iqm
-from zoo_runs import Run, checkpoint_success, run_all
+from zoo_runs import Run, checkpoint_success, first_at, run_all
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results" / "metaworld"
@@ -143,8 +143,8 @@ def measure_clones() -> None:
     rates = json.loads(path.read_text()) if path.exists() else {}
     for task in IBRL_TASKS:
         ibrl = yaml.safe_load((REPO / "hyperparams" / METHODS["ibrl"][1]).read_text())[env_id(task)]
-        cloning = {k: v for k, v in ibrl["callback"][1]["sb3_demos.IBRLCallback"].items() if k != "demos"}
-        recipe = {k: v for k, v in ibrl["callback"][1]["sb3_demos.IBRLCallback"]["demos"].items() if k != "path"}
+        cloning = dict(ibrl["callback"][1]["sb3_demos.IBRLCallback"])
+        recipe = {k: v for k, v in cloning.pop("demos").items() if k != "path"}
         for n in CLONE_SIZES:
             key = f"{task}/{n}"
             if key in rates:
@@ -186,10 +186,6 @@ def clones_report() -> str:
 def load(method: str, task: str, n_seeds: int) -> list[dict[str, Any]]:
     found = [RECORDED / method / task / f"seed{seed}.json" for seed in range(1, n_seeds + 1)]
     return [json.loads(p.read_text()) for p in found if p.exists()]
-
-
-def first_at(curve: dict[str, Any], level: float) -> int | None:
-    return next((t for t, s in zip(curve["timesteps"], curve["success"], strict=True) if s >= level), None)
 
 
 def experts_report() -> str:

@@ -6,10 +6,11 @@ The pixel Reacher ids (64x64x3 uint8 top-down images, sparse reward, 21-step epi
 demonstration comes from the IK expert acting from the simulator's state (a privileged expert:
 the files record the images the learner sees). Three parts (``--part``), seeds 1-3:
 
-* ``bc``: :func:`~sb3_demos.behaviour_clone` of TD3's ``CnnPolicy`` with ``hyperparams/td3_pixels.yml``'s
-  network (``sb3_demos.SmallCNN``) on **1000** demonstrations of ``ReacherPenaltyPixels-v0`` (action
-  noise 0.1, the state task's shipped recipe), the state task's 1000-demo cloning settings (50
-  epochs at most, batch 512, patience 5), no env step; evaluated on 200 episodes (target >= 0.9);
+* ``bc``: :func:`~sb3_demos.behaviour_clone` of ``hyperparams/td3_pixels.yml``'s TD3 policy
+  (``sb3_demos.CriticEncoderTD3Policy`` with ``sb3_demos.SmallCNN``) on **1000** demonstrations of
+  ``ReacherPenaltyPixels-v0`` (action noise 0.1, the state task's shipped recipe), the state task's
+  1000-demo cloning settings (50 epochs at most, batch 512, patience 5), no env step; evaluated on
+  200 episodes (target >= 0.9);
 * ``fixed``: stock ``rl_zoo3.train`` with ``hyperparams/td3_pixels.yml`` (vanilla) and
   ``hyperparams/td3_pixels_ddpgfd.yml`` (the same settings plus the demo buffer of 100
   demonstrations, half of every batch) on ``ReacherPenaltyPixels-v0``, 10 000 env steps (target:
@@ -35,7 +36,7 @@ from typing import Any
 
 import numpy as np
 from report import machine, write_section
-from zoo_runs import REPO, Run, checkpoint_success, run_all
+from zoo_runs import REPO, Run, checkpoint_success, first_at, run_all
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results" / "pixels"
@@ -90,7 +91,7 @@ def bc_demos() -> str:
 
 
 def bc_alone(seed: int) -> None:
-    """Clone td3_pixels.yml's CnnPolicy on the 1000 demonstrations, evaluate on 200 episodes; kept in git."""
+    """Clone td3_pixels.yml's policy on the 1000 demonstrations, evaluate on 200 episodes; kept in git."""
     import torch as th
     from bc_quality import batched_success
 
@@ -122,10 +123,6 @@ def load(label: str, seeds: range) -> list[dict[str, Any]]:
     return [json.loads(p.read_text()) for p in found if p.exists()]
 
 
-def first_at(curve: dict[str, Any], level: float = 0.9) -> int | None:
-    return next((t for t, s in zip(curve["timesteps"], curve["success"], strict=True) if s >= level), None)
-
-
 def grid_report(seeds: range) -> str:
     rows = [
         "| task | setting | seeds | success at 2k / 5k / 10k (mean; min) | final, 200 episodes (mean; min) "
@@ -143,7 +140,7 @@ def grid_report(seeds: range) -> str:
                 values = [c["success"][c["timesteps"].index(step)] for c in curves if step in c["timesteps"]]
                 at.append(f"{np.mean(values):.2f}; {np.min(values):.2f}" if values else "-")
             finals = [c["final"] for c in curves]
-            firsts = [first_at(c) for c in curves]
+            firsts = [first_at(c, 0.9) for c in curves]
             by_10k = sum(f is not None and f <= 10_000 for f in firsts)
             reached = [f for f in firsts if f is not None]
             first = f"{int(np.median(reached))} ({len(reached)}/{len(curves)})" if reached else f"never (0/{len(curves)})"

@@ -260,3 +260,8 @@ def checkpoint_success(
         "final": batched_success(model, envs, *final),
         "wall_seconds": wall_seconds(run, root),
     }
+
+
+def first_at(curve: dict[str, Any], level: float) -> int | None:
+    """The first checkpoint of a :func:`checkpoint_success` curve whose success is at least ``level`` (``None``: never)."""
+    return next((t for t, s in zip(curve["timesteps"], curve["success"], strict=True) if s >= level), None)
