@@ -3,6 +3,8 @@
 # buffer) plus a frozen policy cloned from the same demonstrations that proposes an action beside
 # the RL actor; acting and the TD target take the proposal the critics value more. The cloning
 # uses every demonstration (no validation split: 3 episodes) for 1000 epochs (one batch each).
+# The IL policy also acts for the warm-up, the 1000 steps before learning_starts (warmup: il,
+# deterministic, no noise: IBRL's warm-up episodes, 50 in IBRL; vanilla acts at random there).
 
 MetaWorld-assembly-v3:
   n_timesteps: 40000
@@ -34,6 +36,7 @@ MetaWorld-assembly-v3:
         n_epochs: 1000
         validation_fraction: 0.0
         progress_bar: false
+        warmup: il
 
 MetaWorld-box-close-v3:
   n_timesteps: 40000
@@ -65,6 +68,7 @@ MetaWorld-box-close-v3:
         n_epochs: 1000
         validation_fraction: 0.0
         progress_bar: false
+        warmup: il
 
 MetaWorld-coffee-push-v3:
   n_timesteps: 40000
@@ -96,6 +100,7 @@ MetaWorld-coffee-push-v3:
         n_epochs: 1000
         validation_fraction: 0.0
         progress_bar: false
+        warmup: il
 
 MetaWorld-stick-pull-v3:
   n_timesteps: 40000
@@ -127,6 +132,7 @@ MetaWorld-stick-pull-v3:
         n_epochs: 1000
         validation_fraction: 0.0
         progress_bar: false
+        warmup: il
 
 MetaWorld-reach-v3:
   n_timesteps: 50000
@@ -158,6 +164,7 @@ MetaWorld-reach-v3:
         n_epochs: 1000
         validation_fraction: 0.0
         progress_bar: false
+        warmup: il
 
 MetaWorld-push-v3:
   n_timesteps: 50000
@@ -189,6 +196,7 @@ MetaWorld-push-v3:
         n_epochs: 1000
         validation_fraction: 0.0
         progress_bar: false
+        warmup: il
 
 MetaWorld-pick-place-v3:
   n_timesteps: 50000
@@ -220,6 +228,7 @@ MetaWorld-pick-place-v3:
         n_epochs: 1000
         validation_fraction: 0.0
         progress_bar: false
+        warmup: il
 
 MetaWorld-door-open-v3:
   n_timesteps: 50000
@@ -251,6 +260,7 @@ MetaWorld-door-open-v3:
         n_epochs: 1000
         validation_fraction: 0.0
         progress_bar: false
+        warmup: il
 
 MetaWorld-drawer-open-v3:
   n_timesteps: 50000
@@ -282,6 +292,7 @@ MetaWorld-drawer-open-v3:
         n_epochs: 1000
         validation_fraction: 0.0
         progress_bar: false
+        warmup: il
 
 MetaWorld-hammer-v3:
   n_timesteps: 50000
@@ -313,6 +324,7 @@ MetaWorld-hammer-v3:
         n_epochs: 1000
         validation_fraction: 0.0
         progress_bar: false
+        warmup: il
 
 MetaWorld-peg-insert-side-v3:
   n_timesteps: 50000
@@ -344,6 +356,7 @@ MetaWorld-peg-insert-side-v3:
         n_epochs: 1000
         validation_fraction: 0.0
         progress_bar: false
+        warmup: il
 
 MetaWorld-disassemble-v3:
   n_timesteps: 50000
@@ -375,3 +388,4 @@ MetaWorld-disassemble-v3:
         n_epochs: 1000
         validation_fraction: 0.0
         progress_bar: false
+        warmup: il

@@ -108,6 +108,40 @@ def test_callback_clones_the_il_policy_and_restores_the_rl_actor(demos: DemoData
     assert all(th.equal(fresh.policy.il_actor.state_dict()[key], value) for key, value in model.actor.state_dict().items())
 
 
+def test_il_warmup_acts_with_the_il_policy_until_learning_starts(demos: DemoDataset, tmp_path: Path) -> None:
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+
+    env = DummyVecEnv([lambda: gym.make(ENV_ID)] * 2)
+    model = TD3(IBRLTD3Policy, env, seed=0, learning_starts=60, policy_kwargs={"net_arch": [32, 32]})
+    callback = IBRLCallback(demos=demos, n_epochs=20, warmup="il", verbose=0)
+    saves = CheckpointCallback(save_freq=10, save_path=str(tmp_path), name_prefix="warm")  # every 20 steps, mid-warm-up
+    model.learn(100, callback=CallbackList([callback, saves]))
+    assert type(model) is TD3  # the warm-up class is gone after learning_starts
+    buffer = model.replay_buffer
+    warm = 60 // 2  # rows (one per 2 envs) written before learning_starts
+    obs = th.as_tensor(buffer.observations[:warm].reshape(-1, buffer.obs_shape[0]))
+    with th.no_grad():
+        il = model.policy.il_actor(obs).numpy()
+    actions = buffer.actions[:warm].reshape(len(il), -1)
+    np.testing.assert_allclose(actions, il, rtol=0, atol=1e-6)  # the IL policy's own actions, no noise (batch-size rounding)
+    later = buffer.actions[warm : buffer.pos].reshape(-1, actions.shape[1])
+    later_obs = th.as_tensor(buffer.observations[warm : buffer.pos].reshape(len(later), -1))
+    with th.no_grad():
+        assert not np.allclose(later, model.policy.il_actor(later_obs).numpy())  # then TD3's own exploration
+    # a checkpoint saved during the warm-up is a plain TD3 model
+    loaded = TD3.load(tmp_path / "warm_40_steps.zip")
+    assert type(loaded) is TD3 and "_sample_action" not in vars(loaded)
+    # the default keeps SB3's uniform warm-up
+    plain = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=0, learning_starts=60, policy_kwargs={"net_arch": [32, 32]})
+    plain.learn(30, callback=IBRLCallback(demos=demos, n_epochs=20, verbose=0))
+    random_obs = th.as_tensor(plain.replay_buffer.observations[:30, 0])
+    with th.no_grad():
+        il_random = plain.policy.il_actor(random_obs).numpy()
+    assert not np.allclose(plain.replay_buffer.actions[:30, 0], il_random, atol=0.05)
+    with pytest.raises(ValueError, match="warmup must be 'random' or 'il', got 'bc'"):
+        IBRLCallback(demos=demos, warmup="bc")
+
+
 def test_logged_fractions(demos: DemoDataset) -> None:
     model = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=0, learning_starts=10, policy_kwargs={"net_arch": [32]})
     callback = IBRLCallback(demos=demos, n_epochs=5, verbose=0)

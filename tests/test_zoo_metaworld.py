@@ -7,7 +7,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch as th
 import yaml
+from stable_baselines3 import TD3
 from test_zoo_integration import run
 
 from sb3_demos.buffers.demo_buffer import DemoReplayBuffer
@@ -32,6 +34,13 @@ def test_ibrl_yaml_collects_3_scripted_demos_trains_and_enjoys(repo: Path, tmp_p
     with (tmp_path / "logs" / "td3" / f"{ENV_ID}_1" / "replay_buffer.pkl").open("rb") as file:
         buffer = pickle.load(file)
     assert isinstance(buffer, DemoReplayBuffer) and buffer.n_demos == len(demos) and buffer.n_steps == 3
+    model = TD3.load(tmp_path / "logs" / "td3" / f"{ENV_ID}_1" / f"{ENV_ID}.zip")
+    with th.no_grad():
+        il = model.policy.il_actor(th.as_tensor(buffer.observations[:100, 0])).numpy()
+    np.testing.assert_allclose(buffer.actions[:100, 0], il, rtol=0, atol=1e-6)  # warmup: il, up to learning_starts
+    with th.no_grad():
+        il_later = model.policy.il_actor(th.as_tensor(buffer.observations[100:300, 0])).numpy()
+    assert not np.allclose(buffer.actions[100:300, 0], il_later)  # then TD3's own acting, with its noise
     (tmp_path / "demos" / f"{ENV_ID}_metaworld_3.npz").unlink()  # the IL policy is saved with the model
     result = run(
         ["-m", "rl_zoo3.enjoy", "--algo", "td3", "--env", ENV_ID, "--gym-packages", "sb3_demos_envs",

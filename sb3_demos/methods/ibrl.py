@@ -21,7 +21,11 @@ demonstrations (:func:`~sb3_demos.behaviour_clone` fits the actor; its weights a
 the IL policy and the RL actor is put back to its initial weights), or from the actor of a
 saved model with the same architecture. The IL policy is part of the policy's state dict, so a
 saved model acts with it without the demo file, and a continued run (``rl_zoo3.train -i``) does
-not clone again. Logs ``train/ibrl_act_il`` and ``train/ibrl_target_il``: the fractions of
+not clone again. Before ``learning_starts`` SB3 acts uniformly at random; with ``warmup="il"``
+the callback makes the IL policy act instead (deterministic, without exploration noise: IBRL's
+warm-up episodes), by giving the model, for the warm-up only, a subclass of its own algorithm
+class whose ``_sample_action`` asks the IL policy (nothing saved with the model changes; the
+class is put back at ``learning_starts``). Logs ``train/ibrl_act_il`` and ``train/ibrl_target_il``: the fractions of
 acting decisions (evaluation episodes included) and target decisions the IL policy won since the
 last log.
 
@@ -42,6 +46,7 @@ In a YAML: ``policy: "sb3_demos.IBRLTD3Policy"`` and the callback (see ``hyperpa
 from __future__ import annotations
 
 import copy
+import functools
 import math
 import weakref
 from pathlib import Path
@@ -51,6 +56,8 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.noise import ActionNoise
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.type_aliases import PyTorchObs
 from stable_baselines3.common.vec_env import VecNormalize
 from stable_baselines3.td3.policies import Actor, TD3Policy
@@ -221,6 +228,32 @@ class IBRLTD3Policy(TD3Policy):
         self.il_actor.set_training_mode(False)  # frozen: always in eval mode
 
 
+@functools.cache
+def il_warmup_class(algorithm_class: type[OffPolicyAlgorithm]) -> type[OffPolicyAlgorithm]:
+    """``algorithm_class`` acting with the IL policy of its :class:`IBRLTD3Policy` before ``learning_starts``.
+
+    Same name, module and everything else; only the warm-up actions differ (see the module docstring).
+
+    :param algorithm_class: TD3 or DDPG (or a subclass)
+    :return: the subclass (one per algorithm class)
+    """
+
+    def _sample_action(
+        self: OffPolicyAlgorithm, learning_starts: int, action_noise: ActionNoise | None = None, n_envs: int = 1
+    ) -> tuple[np.ndarray, np.ndarray]:
+        if self.num_timesteps >= learning_starts:
+            return algorithm_class._sample_action(self, learning_starts, action_noise, n_envs)
+        policy = cast(IBRLTD3Policy, self.policy)
+        observations, _ = policy.obs_to_tensor(cast(np.ndarray, self._last_obs))
+        with th.no_grad():
+            scaled = policy.il_actions(cast(th.Tensor, observations)).cpu().numpy()
+        scaled = scaled.reshape((n_envs, *(self.action_space.shape or ())))
+        return policy.unscale_action(scaled), scaled
+
+    namespace = {"_sample_action": _sample_action, "__module__": algorithm_class.__module__}
+    return type(algorithm_class.__name__, (algorithm_class,), namespace)
+
+
 class IBRLCallback(BaseCallback):
     """Make the IL policy of an :class:`IBRLTD3Policy` at training start, and log how often it wins.
 
@@ -228,6 +261,8 @@ class IBRLCallback(BaseCallback):
 
     :param demos: demonstrations to clone it from (a ``.npz`` path, ``minari:<dataset_id>``, a recipe dict or a dataset)
     :param il_policy: instead, a saved SB3 model (``.zip``) whose actor has this policy's architecture
+    :param warmup: how the model acts before ``learning_starts``: ``"random"`` (SB3's uniform actions)
+        or ``"il"`` (the IL policy's actions, deterministic, no exploration noise: IBRL's warm-up)
     :param verbose: verbosity level
     :param bc_kwargs: any other argument of :func:`~sb3_demos.behaviour_clone`
     """
@@ -236,17 +271,22 @@ class IBRLCallback(BaseCallback):
         self,
         demos: str | Path | dict[str, Any] | DemoDataset | None = None,
         il_policy: str | Path | None = None,
+        warmup: str = "random",
         verbose: int = 1,
         **bc_kwargs: Any,
     ) -> None:
         super().__init__(verbose)
+        if warmup not in ("random", "il"):
+            raise ValueError(f"IBRLCallback warmup must be 'random' or 'il', got {warmup!r}")
         if (demos is None) == (il_policy is None):
             raise ValueError("IBRLCallback needs exactly one of `demos` and `il_policy`")
         if il_policy is not None and bc_kwargs:
             raise ValueError(f"behaviour-cloning arguments {sorted(bc_kwargs)} given with `il_policy`, which is not cloned")
         self.demos = demos
         self.il_policy = il_policy
+        self.warmup = warmup
         self.bc_kwargs = bc_kwargs
+        self._algorithm_class: type[OffPolicyAlgorithm] | None = None  # set while the IL policy warms up
 
     def _policy(self) -> IBRLTD3Policy:
         policy = self.model.policy
@@ -255,6 +295,19 @@ class IBRLCallback(BaseCallback):
         return policy
 
     def _on_training_start(self) -> None:
+        self._make_il_policy()
+        model = self.model
+        if self.warmup == "il" and isinstance(model, OffPolicyAlgorithm) and model.num_timesteps < model.learning_starts:
+            self._algorithm_class = type(model)
+            model.__class__ = il_warmup_class(type(model))
+
+    def _end_warmup(self) -> None:
+        """Give the model its own class back (its warm-up actions were the IL policy's)."""
+        if self._algorithm_class is not None:
+            self.model.__class__ = self._algorithm_class
+            self._algorithm_class = None
+
+    def _make_il_policy(self) -> None:
         policy = self._policy()
         if not isinstance(policy.observation_space, spaces.Box):
             raise TypeError(f"IBRLTD3Policy supports Box observations, got {policy.observation_space}")
@@ -315,4 +368,9 @@ class IBRLCallback(BaseCallback):
 
     def _on_step(self) -> bool:
         self._sync_moving_statistics()  # the running statistics moved with this step's observations
+        if self._algorithm_class is not None and self.model.num_timesteps >= cast(Any, self.model).learning_starts:
+            self._end_warmup()
         return True
+
+    def _on_training_end(self) -> None:
+        self._end_warmup()
