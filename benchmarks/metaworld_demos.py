@@ -16,8 +16,9 @@ Four parts (``--part``):
 
 Every run is stock ``rl_zoo3.train`` with a shipped YAML (``--methods``): ``td3``
 (``hyperparams/td3_metaworld.yml``, vanilla), ``demos`` (``td3_metaworld_demos.yml``, the best
-demonstration method found), ``ibrl`` (``td3_metaworld_ibrl.yml``, IBRL as implemented here), the
-same TD3 settings but the demonstrations, and ``residual`` (``td3_metaworld_residual.yml``: residual
+demonstration method found), ``ibrl`` (``td3_metaworld_ibrl.yml``, IBRL as implemented here),
+``bc`` (``td3_metaworld_bc.yml``: the same demo buffer, starting from the clone, pre-heated, with the
+Q-filtered BC term), the same TD3 settings but the demonstrations, and ``residual`` (``td3_metaworld_residual.yml``: residual
 TD3 on the scripted policy, which it queries at every step: not a few-demonstration method).
 rl_zoo3's own evaluation is off (its eval env is seeded like the training env, so it would replay
 training placements); a checkpoint every 2500 steps is evaluated on the same 20 held-out
@@ -58,6 +59,7 @@ METHODS = {
     "td3": ("TD3 (vanilla)", "td3_metaworld.yml"),
     "demos": ("TD3 + demonstrations (td3_metaworld_demos.yml)", "td3_metaworld_demos.yml"),
     "ibrl": ("IBRL as implemented here", "td3_metaworld_ibrl.yml"),
+    "bc": ("TD3 from the clone + Q-filtered BC term (td3_metaworld_bc.yml)", "td3_metaworld_bc.yml"),
     "residual": ("residual TD3 on the scripted policy (queried every step)", "td3_metaworld_residual.yml"),
 }
 SAVE_FREQ, N_CURVE, N_FINAL = 2500, 20, 100

@@ -71,6 +71,48 @@ def test_the_demo_yamls_add_only_the_demonstrations_to_the_vanilla_one(repo: Pat
             assert kwargs["demos"]["n_episodes"] == n_demos and kwargs["demos"]["env_id"] == env_id
 
 
+def test_the_clone_start_yaml_is_the_demo_yaml_plus_the_clone_recipe(repo: Path) -> None:
+    demos = yaml.safe_load((repo / "hyperparams" / "td3_metaworld_demos.yml").read_text())
+    clone = yaml.safe_load((repo / "hyperparams" / "td3_metaworld_bc.yml").read_text())
+    assert set(clone) == set(demos)
+    for env_id, settings in demos.items():
+        other = dict(clone[env_id])
+        assert other.pop("learning_starts") == 0 and settings["learning_starts"] == 1000
+        callbacks = other.pop("callback")
+        assert callbacks[0] == "sb3_demos.DemoBufferCallback" and callbacks[0] == settings["callback"][0]
+        recipe = other["replay_buffer_kwargs"]["demos"]
+        bc, preheat, actor_lr, term = (next(iter(entry.items())) for entry in callbacks[1:])
+        assert bc == (
+            "sb3_demos.BCCallback",
+            {"demos": recipe, "n_epochs": 1000, "validation_fraction": 0.0, "progress_bar": False},
+        )
+        assert preheat == ("sb3_demos.PreheatCallback", {"n_steps": 2000})
+        assert actor_lr[0] == "sb3_demos.ActorLearningRateCallback" and actor_lr[1]["warmup_start"] == 2000
+        assert term == ("sb3_demos.BCRegularizerCallback", {"demos": recipe, "alpha": 2.5, "q_filter": True})
+        assert other == {key: value for key, value in settings.items() if key not in ("learning_starts", "callback")}
+
+
+def test_the_clone_start_yaml_acts_as_the_clone_while_pre_heating(repo: Path, tmp_path: Path) -> None:
+    env_id = "MetaWorld-assembly-v3"
+    run(
+        ["-m", "rl_zoo3.train", "--algo", "td3", "--env", env_id, "--gym-packages", "sb3_demos_envs",
+         "--conf-file", str(repo / "hyperparams" / "td3_metaworld_bc.yml"), "-n", "200", "--seed", "1",
+         "--eval-freq", "-1", "--log-folder", "logs"],
+        tmp_path,
+    )  # fmt: skip
+    demos = DemoDataset.load(tmp_path / "demos" / f"{env_id}_metaworld_3.npz")
+    model = TD3.load(tmp_path / "logs" / "td3" / f"{env_id}_1" / f"{env_id}.zip", device="cpu")
+    actions, _ = model.predict(demos.observations, deterministic=True)  # type: ignore[arg-type]
+    import gymnasium as gym
+
+    import sb3_demos_envs  # noqa: F401
+
+    untrained = TD3("MlpPolicy", gym.make(env_id), seed=1, policy_kwargs={"net_arch": [256, 256]})
+    fresh, _ = untrained.predict(demos.observations, deterministic=True)  # type: ignore[arg-type]
+    error, fresh_error = np.abs(actions - demos.actions).mean(), np.abs(fresh - demos.actions).mean()
+    assert error < 0.1 < fresh_error  # the actor is the clone (frozen for the first 2000 steps), not a random one
+
+
 @pytest.mark.parametrize(
     ("conf", "buffer_class"), [("td3_metaworld.yml", "NStepReplayBuffer"), ("td3_metaworld_demos.yml", "DemoReplayBuffer")]
 )
