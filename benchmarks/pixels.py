@@ -1,10 +1,10 @@
 """Learning from pixels with demonstrations: behaviour cloning, and TD3 with the demo buffer against vanilla TD3.
 
-    python benchmarks/pixels.py [--part bc fixed random] [--seeds 3] [--n-jobs 2] [--report]
+    python benchmarks/pixels.py [--part bc bc-random fixed random] [--seeds 3] [--n-jobs 2] [--report]
 
 The pixel Reacher ids (64x64x3 uint8 top-down images, sparse reward, 21-step episodes); every
 demonstration comes from the IK expert acting from the simulator's state (a privileged expert:
-the files record the images the learner sees). Three parts (``--part``), seeds 1-3:
+the files record the images the learner sees). Four parts (``--part``), seeds 1-3:
 
 * ``bc``: :func:`~sb3_demos.behaviour_clone` of ``hyperparams/td3_pixels.yml``'s TD3 policy
   (``sb3_demos.CriticEncoderTD3Policy`` with ``sb3_demos.SmallCNN``) on **1000** demonstrations of
@@ -15,7 +15,9 @@ the files record the images the learner sees). Three parts (``--part``), seeds 1
   ``hyperparams/td3_pixels_ddpgfd.yml`` (the same settings plus the demo buffer of 100
   demonstrations, half of every batch) on ``ReacherPenaltyPixels-v0``, 10 000 env steps (target:
   >= 0.9 by 10 000 on 3/3 seeds);
-* ``random``: the same pair on ``ReacherPenaltyRandomPixels-v0`` at the YAMLs' 20 000 steps.
+* ``random``: the same pair on ``ReacherPenaltyRandomPixels-v0`` at the YAMLs' 20 000 steps;
+* ``bc-random``: the ``bc`` part on ``ReacherPenaltyRandomPixels-v0`` (1000 demonstrations of it):
+  whether the demonstrations teach the network to find a target that moves.
 
 rl_zoo3's own evaluation is off; a checkpoint every 1000 steps is evaluated afterwards on 100
 fixed episodes (reset seeds 10 000 ..) and the final model on 200 others (reset seeds 20 000 ..),
@@ -44,7 +46,8 @@ RECORDED = HERE / "recorded" / "pixels"
 FIXED, RANDOM = "ReacherPenaltyPixels-v0", "ReacherPenaltyRandomPixels-v0"
 PARTS = {"fixed": (FIXED, 10_000), "random": (RANDOM, 20_000)}
 METHODS = {"td3": ("TD3 (vanilla)", "td3_pixels.yml"), "ddpgfd": ("TD3 + demo buffer (100 demos)", "td3_pixels_ddpgfd.yml")}
-BC_RECIPE = {"expert": "ik", "n_episodes": 1000, "noise_std": 0.1, "seed": 0, "env_id": FIXED}
+BC_RECIPE = {"expert": "ik", "n_episodes": 1000, "noise_std": 0.1, "seed": 0}
+BC_PARTS = {"bc": FIXED, "bc-random": RANDOM}  # part (and its record's folder): env id
 BC_SETTINGS: dict[str, Any] = {"n_epochs": 50, "batch_size": 512, "patience": 5, "progress_bar": False, "verbose": 0}
 SAVE_FREQ, N_CURVE, N_FINAL, CURVE_SEED, FINAL_SEED = 1000, 100, 200, 10_000, 20_000
 N_ENVS = 20  # episodes stepped together in an evaluation
@@ -81,41 +84,42 @@ def record(run: Run) -> None:
     path.write_text(json.dumps(data))
 
 
-def bc_demos() -> str:
-    """The 1000 pixel demonstrations of the ``bc`` part, collected once; their path."""
+def bc_demos(env_id: str) -> str:
+    """The 1000 pixel demonstrations of a BC part, collected once; their path."""
     from sb3_demos.data.recipes import DemoRecipe
 
-    path = RESULTS / "demos" / f"{FIXED}_ik_1000.npz"
-    DemoRecipe.from_spec({**BC_RECIPE, "path": str(path)}).load_or_collect(progress_bar=False)
+    path = RESULTS / "demos" / f"{env_id}_ik_1000.npz"
+    DemoRecipe.from_spec({**BC_RECIPE, "env_id": env_id, "path": str(path)}).load_or_collect(progress_bar=False)
     return str(path)
 
 
-def bc_alone(seed: int) -> None:
-    """Clone td3_pixels.yml's policy on the 1000 demonstrations, evaluate on 200 episodes; kept in git."""
+def bc_alone(part: str, seed: int) -> None:
+    """Clone td3_pixels.yml's policy on the part's 1000 demonstrations, evaluate on 200 episodes; kept in git."""
     import torch as th
     from bc_quality import batched_success
 
     from sb3_demos import behaviour_clone
     from sb3_demos.cli.zoo import make_zoo_model
 
-    path = RECORDED / "bc" / f"seed{seed}.json"
+    env_id = BC_PARTS[part]
+    path = RECORDED / part / f"seed{seed}.json"
     if path.exists():
         return
     th.set_num_threads(1)
-    demos = bc_demos()
+    demos = bc_demos(env_id)
     start = time.perf_counter()
-    model = make_zoo_model("td3", FIXED, REPO / "hyperparams" / "td3_pixels.yml", seed=seed)
+    model = make_zoo_model("td3", env_id, REPO / "hyperparams" / "td3_pixels.yml", seed=seed)
     result = behaviour_clone(model, demos, seed=seed, **BC_SETTINGS)
     seconds = time.perf_counter() - start
     data = {
-        "success": batched_success(model, make_envs(FIXED, N_ENVS), N_FINAL, FINAL_SEED),
+        "success": batched_success(model, make_envs(env_id, N_ENVS), N_FINAL, FINAL_SEED),
         "n_epochs": len(result.train_losses),
         "best_epoch": result.best_epoch,
         "wall_seconds": seconds,
     }
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data))
-    print(f"BC seed {seed}: success {data['success']:.3f}, {data['n_epochs']} epochs in {seconds:.0f} s", flush=True)
+    print(f"BC {env_id} seed {seed}: success {data['success']:.3f}, {data['n_epochs']} epochs in {seconds:.0f} s", flush=True)
 
 
 def load(label: str, seeds: range) -> list[dict[str, Any]]:
@@ -152,13 +156,14 @@ def grid_report(seeds: range) -> str:
     return "\n".join(rows)
 
 
-def bc_report(seeds: range) -> str:
-    results = load("bc", seeds)
+def bc_report(part: str, seeds: range) -> str:
+    env_id = BC_PARTS[part]
+    results = load(part, seeds)
     if not results:
-        return "BC from 1000 pixel demonstrations: not run yet."
+        return f"BC from 1000 pixel demonstrations ({env_id}): not run yet."
     rates = np.array([r["success"] for r in results])
     return (
-        f"BC from 1000 pixel demonstrations ({FIXED}, {len(results)} of {len(seeds)} seeds, 200 episodes each): "
+        f"BC from 1000 pixel demonstrations ({env_id}, {len(results)} of {len(seeds)} seeds, 200 episodes each): "
         f"success {rates.mean():.3f} (seeds {', '.join(f'{r:.3f}' for r in rates)}; target >= 0.9), "
         f"{np.mean([r['n_epochs'] for r in results]):.0f} epochs, "
         f"{np.mean([r['wall_seconds'] for r in results]) / 60:.1f} min per clone (no env step)."
@@ -167,7 +172,7 @@ def bc_report(seeds: range) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--part", nargs="+", choices=["bc", *PARTS], default=["bc", *PARTS])
+    parser.add_argument("--part", nargs="+", choices=[*BC_PARTS, *PARTS], default=[*BC_PARTS, *PARTS])
     parser.add_argument("--methods", nargs="+", choices=list(METHODS), default=list(METHODS))
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--n-jobs", type=int, default=2)
@@ -175,9 +180,9 @@ def main() -> None:
     args = parser.parse_args()
     seeds = range(1, args.seeds + 1)
     if not args.report:
-        if "bc" in args.part:
+        for part in (part for part in args.part if part in BC_PARTS):
             for seed in seeds:
-                bc_alone(seed)
+                bc_alone(part, seed)
         grid = [run for part in args.part if part in PARTS for run in runs(part, args.methods, seeds)]
         if grid:
             print(run_all(grid, RESULTS, -1, n_jobs=args.n_jobs, after=record))
@@ -185,7 +190,8 @@ def main() -> None:
         f"`python benchmarks/pixels.py --seeds {args.seeds}` ({machine()}; then `--report`). Stock `rl_zoo3.train`, "
         f"a checkpoint every {SAVE_FREQ} steps evaluated on {N_CURVE} episodes, the final model on {N_FINAL} others."
     )
-    write_section("pixels", "\n".join([note, "", bc_report(seeds), "", grid_report(seeds)]))
+    bc_lines = [line for part in BC_PARTS for line in (bc_report(part, seeds), "")]
+    write_section("pixels", "\n".join([note, "", *bc_lines, grid_report(seeds)]))
 
 
 if __name__ == "__main__":
