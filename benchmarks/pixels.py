@@ -129,7 +129,7 @@ def load(label: str, seeds: range) -> list[dict[str, Any]]:
 
 def grid_report(seeds: range) -> str:
     rows = [
-        "| task | setting | seeds | success at 2k / 5k / 10k (mean; min) | final, 200 episodes (mean; min) "
+        "| task | setting | seeds | success at 2k / 5k / 10k / 20k (mean; min) | final, 200 episodes (mean; min) "
         "| seeds >= 0.9 by 10k | first >= 0.9 (median) | wall per run |",
         "|---|---|---|---|---|---|---|---|",
     ]
@@ -140,7 +140,7 @@ def grid_report(seeds: range) -> str:
                 rows.append(f"| {env_id} | {name} (`{conf}`) | 0 of {len(seeds)} | not run yet | | | | |")
                 continue
             at = []
-            for step in (2000, 5000, 10_000):
+            for step in (2000, 5000, 10_000, 20_000):
                 values = [c["success"][c["timesteps"].index(step)] for c in curves if step in c["timesteps"]]
                 at.append(f"{np.mean(values):.2f}; {np.min(values):.2f}" if values else "-")
             finals = [c["final"] for c in curves]
@@ -162,9 +162,10 @@ def bc_report(part: str, seeds: range) -> str:
     if not results:
         return f"BC from 1000 pixel demonstrations ({env_id}): not run yet."
     rates = np.array([r["success"] for r in results])
+    target = "; target >= 0.9" if env_id == FIXED else ""  # the target is for the fixed target
     return (
         f"BC from 1000 pixel demonstrations ({env_id}, {len(results)} of {len(seeds)} seeds, 200 episodes each): "
-        f"success {rates.mean():.3f} (seeds {', '.join(f'{r:.3f}' for r in rates)}; target >= 0.9), "
+        f"success {rates.mean():.3f} (seeds {', '.join(f'{r:.3f}' for r in rates)}{target}), "
         f"{np.mean([r['n_epochs'] for r in results]):.0f} epochs, "
         f"{np.mean([r['wall_seconds'] for r in results]) / 60:.1f} min per clone (no env step)."
     )

@@ -1,5 +1,5 @@
-"""Behaviour cloning of image policies: ``CnnPolicy`` and ``MultiInputPolicy`` for TD3, SAC and PPO, from channel-last
-uint8 demonstrations behind SB3's ``VecTransposeImage``, with ``VecNormalize`` on the vector part only."""
+"""Behaviour cloning of image policies: ``CnnPolicy`` and ``MultiInputPolicy`` for TD3, SAC, PPO and DQN, from
+channel-last uint8 demonstrations behind SB3's ``VecTransposeImage``, with ``VecNormalize`` on the vector part only."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium import spaces
-from stable_baselines3 import PPO, SAC, TD3
+from stable_baselines3 import DQN, PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize, VecTransposeImage
 
@@ -21,6 +21,7 @@ SIDE, N, LENGTH = 36, 240, 12
 IMAGE = spaces.Box(0, 255, (SIDE, SIDE, 1), np.uint8)  # channel-last, as an env renders it
 VECTOR = spaces.Box(-10, 10, (2,), np.float32)
 ACTION = spaces.Box(-1, 1, (1,), np.float32)
+CHOICE = spaces.Discrete(2)  # DQN's: 1 on bright images, 0 on dark
 
 
 def frames(brightness: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -30,12 +31,13 @@ def frames(brightness: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 
 
 class BrightnessEnv(gym.Env):
-    """An image (and, with ``with_vector``, a vector of offset noise): the expert acts +0.8 on bright images, -0.8 on dark."""
+    """An image (and, with ``with_vector``, a vector of offset noise): the expert acts +0.8 on bright images, -0.8 on dark
+    (with ``discrete``: 1 and 0)."""
 
-    def __init__(self, with_vector: bool) -> None:
+    def __init__(self, with_vector: bool, discrete: bool = False) -> None:
         self.with_vector = with_vector
         self.observation_space = spaces.Dict({"image": IMAGE, "vector": VECTOR}) if with_vector else IMAGE
-        self.action_space = ACTION
+        self.action_space: spaces.Space = CHOICE if discrete else ACTION
         self._rng = np.random.default_rng(0)
 
     def _obs(self) -> Any:
@@ -50,7 +52,7 @@ class BrightnessEnv(gym.Env):
         return self._obs(), 0.0, False, False, {}
 
 
-def demonstrations(with_vector: bool) -> tuple[DemoDataset, np.ndarray]:
+def demonstrations(with_vector: bool, discrete: bool = False) -> tuple[DemoDataset, np.ndarray]:
     rng = np.random.default_rng(1)
     brightness = rng.integers(0, 2, N + 1)
     images = frames(brightness, rng)
@@ -61,7 +63,9 @@ def demonstrations(with_vector: bool) -> tuple[DemoDataset, np.ndarray]:
     def rows(part: slice) -> Any:
         return {k: v[part] for k, v in observations.items()} if with_vector else observations[part]
 
-    actions = np.where(brightness[:N, None] == 1, 0.8, -0.8).astype(np.float32)
+    actions = (
+        brightness[:N].astype(np.int64) if discrete else np.where(brightness[:N, None] == 1, 0.8, -0.8).astype(np.float32)
+    )
     dataset = DemoDataset(observations=rows(slice(0, N)), actions=actions, rewards=np.zeros(N, np.float32),
                           next_observations=rows(slice(1, N + 1)), terminated=np.zeros(N, bool),
                           truncated=np.arange(N) % LENGTH == LENGTH - 1, episode_ids=np.arange(N) // LENGTH,
@@ -70,7 +74,8 @@ def demonstrations(with_vector: bool) -> tuple[DemoDataset, np.ndarray]:
 
 
 def model_of(algo: type[BaseAlgorithm], with_vector: bool) -> BaseAlgorithm:
-    venv: Any = VecTransposeImage(DummyVecEnv([lambda: BrightnessEnv(with_vector)]))  # what SB3 would wrap it in
+    discrete = algo is DQN
+    venv: Any = VecTransposeImage(DummyVecEnv([lambda: BrightnessEnv(with_vector, discrete)]))  # as SB3 would wrap it
     if with_vector:
         venv = VecNormalize(venv, norm_obs_keys=["vector"], norm_reward=False)
     policy = "MultiInputPolicy" if with_vector else "CnnPolicy"
@@ -85,9 +90,9 @@ def model_of(algo: type[BaseAlgorithm], with_vector: bool) -> BaseAlgorithm:
 
 
 @pytest.mark.parametrize("with_vector", [False, True], ids=["CnnPolicy", "MultiInputPolicy"])
-@pytest.mark.parametrize("algo", [TD3, SAC, PPO])
+@pytest.mark.parametrize("algo", [TD3, SAC, PPO, DQN])
 def test_image_policies_clone_channel_last_uint8_demos(algo: type[BaseAlgorithm], with_vector: bool) -> None:
-    dataset, brightness = demonstrations(with_vector)
+    dataset, brightness = demonstrations(with_vector, discrete=algo is DQN)
     model = model_of(algo, with_vector)
     result = behaviour_clone(model, dataset, n_epochs=25, batch_size=32, validation_fraction=0.0, progress_bar=False,
                              verbose=0)  # fmt: skip
@@ -96,6 +101,10 @@ def test_image_policies_clone_channel_last_uint8_demos(algo: type[BaseAlgorithm]
     if with_vector:
         obs = {"image": obs["image"], "vector": model.get_vec_normalize_env().normalize_obs(obs)["vector"]}  # type: ignore[union-attr]
     actions, _ = model.predict(obs, deterministic=True)  # channel-last, as the env gives it: SB3 transposes
+    if algo is DQN:
+        assert actions.shape == (N,) and actions.dtype == np.int64
+        assert (actions == brightness).mean() > 0.9
+        return
     assert actions.shape == (N, 1)
     assert (np.sign(actions[:, 0]) == np.where(brightness == 1, 1, -1)).mean() > 0.9
 
