@@ -8,6 +8,13 @@
 #   frozen), then the actor's learning rate 1e-4 warmed up from 0 over 2000 steps, and the
 #   Q-filtered BC term (TD3+BC's alpha 2.5) in the actor loss.
 # 3 demonstrations on IBRL's four tasks, 10 on the eight others.
+# Pilot (benchmarks/metaworld_demos.py, assembly, seed 1): 0.00 held out at every checkpoint. The
+# clone (0.84 / 0.48 / 0.74 on 50 new placements for cloning seeds 0 / 1 / 2) falls from 0.55 to
+# 0.05 on 20 placements with the exploration noise (std 0.1, cloning seed 1), so the pre-heating
+# sees no success, Q stays near 0 and the BC term's weight, mean|Q| / alpha, vanishes with it:
+# the released actor follows the critic's noise (500 steps after the release its actions are a
+# mean 0.38 from the demonstrated ones, which the clone fit to an MSE of 0.006). Not the demo
+# YAML; kept as the measured case.
 
 MetaWorld-assembly-v3:
   n_timesteps: 40000
