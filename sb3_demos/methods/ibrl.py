@@ -25,9 +25,9 @@ not clone again. Before ``learning_starts`` SB3 acts uniformly at random; with `
 the callback makes the IL policy act instead (deterministic, without exploration noise: IBRL's
 warm-up episodes), by giving the model, for the warm-up only, a subclass of its own algorithm
 class whose ``_sample_action`` asks the IL policy (nothing saved with the model changes; the
-class is put back at ``learning_starts``). Logs ``train/ibrl_act_il`` and ``train/ibrl_target_il``: the fractions of
-acting decisions (evaluation episodes included) and target decisions the IL policy won since the
-last log.
+class is put back at ``learning_starts``). Logs ``train/ibrl_act_il`` and
+``train/ibrl_target_il``: the fractions of acting decisions (evaluation episodes included) and
+target decisions the IL policy won since the last log.
 
 Observation normalisation: the IL policy always sees observations normalised exactly as it was
 trained on them. With ``VecNormalize(norm_obs=True)`` the RL networks get observations normalised
@@ -308,6 +308,7 @@ class IBRLCallback(BaseCallback):
             self._algorithm_class = None
 
     def _make_il_policy(self) -> None:
+        """Clone the IL policy, or load it from ``il_policy``, unless the policy already has one."""
         policy = self._policy()
         if not isinstance(policy.observation_space, spaces.Box):
             raise TypeError(f"IBRLTD3Policy supports Box observations, got {policy.observation_space}")
