@@ -30,8 +30,9 @@ from typing import Any
 
 import numpy as np
 import yaml
-from beyond_ddpgfd import ENV_ID, base_path, cell_row, evaluate, prepare_bases
+from beyond_ddpgfd import ENV_ID, base_path, evaluate, prepare_bases
 from report import machine, write_section
+from seed_cells import cell_row
 from stats import bootstrap_ci
 from zoo_runs import Run, prepare_demos, run_all, shipped_settings, worker_env, write_variant
 

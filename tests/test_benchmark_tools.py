@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -211,7 +212,7 @@ def test_residual_settings_change_only_what_they_name(tmp_path: Path) -> None:
 
 def test_beyond_ddpgfd_cells_change_only_the_recipe_and_the_budget(tmp_path: Path) -> None:
     import yaml
-    from beyond_ddpgfd import ENV_ID, METHODS, REGIMES, TUNED, base_path, regime_recipe, variant
+    from beyond_ddpgfd_cells import ENV_ID, METHODS, REGIMES, TUNED, base_path, regime_recipe, variant
     from zoo_runs import shipped_settings
 
     def strip(settings: object) -> object:  # every recipe replaced by a marker
@@ -256,7 +257,7 @@ def test_beyond_ddpgfd_cells_change_only_the_recipe_and_the_budget(tmp_path: Pat
 def test_beyond_ddpgfd_tuned_variants_change_only_the_td3_settings(tmp_path: Path) -> None:
     """The variants with DDPGfD's tuned TD3 settings: the plain variant's cell but for those settings (and the ratio)."""
     import yaml
-    from beyond_ddpgfd import ENV_ID, TUNED, TUNED_KEYS, variant
+    from beyond_ddpgfd_cells import ENV_ID, TUNED, TUNED_KEYS, variant
     from zoo_runs import shipped_settings
 
     tuned = shipped_settings("td3_ddpgfd.yml", ENV_ID)
@@ -272,7 +273,8 @@ def test_beyond_ddpgfd_tuned_variants_change_only_the_td3_settings(tmp_path: Pat
 
 
 def test_beyond_ddpgfd_table_has_every_cell_and_ten_seeds_where_asked(tmp_path: Path) -> None:
-    from beyond_ddpgfd import METHODS, REGIMES, all_cells, cell_row
+    from beyond_ddpgfd_cells import METHODS, REGIMES, all_cells
+    from seed_cells import cell_row
 
     cells = all_cells(tmp_path, 1234, 100, 5, ["ddpgfd", "residual"])
     assert set(cells) == {("-", "vanilla")} | {(regime, method) for regime in REGIMES for method in METHODS}
@@ -290,7 +292,8 @@ def test_beyond_ddpgfd_table_has_every_cell_and_ten_seeds_where_asked(tmp_path: 
 
 
 def test_beyond_ddpgfd_targets_pick_the_best_cell_and_pair_the_seeds() -> None:
-    from beyond_ddpgfd import paired_gain, targets
+    from beyond_ddpgfd_report import targets
+    from seed_cells import paired_gain
 
     checkpoints = [1000, 2000, 3000]
 
@@ -314,6 +317,63 @@ def test_beyond_ddpgfd_targets_pick_the_best_cell_and_pair_the_seeds() -> None:
     assert "gain over DDPGfD: none, DDPGfD is the best" in targets("R1", {"ddpgfd": complete["ddpgfd"]}, peers, checkpoints)
     # paired over the seeds both have, in seed order; an interval across 0 says so
     assert paired_gain(runs([0.5, 0.9], []), runs([0.6, 0.8, 0.0], [])).endswith("(includes 0, 2 paired seeds)")
+
+
+def test_beyond_ddpgfd_results_are_recorded_with_their_entry_and_stale_ones_do_not_count(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import beyond_ddpgfd
+    import yaml
+    from beyond_ddpgfd import kept_result
+    from beyond_ddpgfd_cells import ENV_ID, all_cells
+
+    run = all_cells(tmp_path, 1234, 100, 1, [])[("R2", "ibrl_tuned")][0]
+    recorded = tmp_path / "recorded"
+    evaluated: list[str] = []
+    monkeypatch.setattr(beyond_ddpgfd, "evaluate", lambda r, *args: evaluated.append(r.label) or {"held_out": 0.5})
+    assert kept_result(run, tmp_path, [100], 5, 5, recorded) is None  # neither recorded nor finished here
+    run.run_dir(tmp_path).mkdir(parents=True)
+    (run.run_dir(tmp_path) / f"{ENV_ID}.zip").write_bytes(b"")  # rl_zoo3's final model: the run finished
+    entry = yaml.safe_load(run.conf_path().read_text())[ENV_ID]
+    assert kept_result(run, tmp_path, [100], 5, 5, recorded) == {"held_out": 0.5} and evaluated == [run.label]
+    path = recorded / run.label / f"seed{run.seed}.json"
+    assert json.loads(path.read_text()) == {"held_out": 0.5, "entry": entry}  # kept with the entry it ran
+    (run.run_dir(tmp_path) / f"{ENV_ID}.zip").unlink()  # a fresh checkout: only the record is left
+    assert kept_result(run, tmp_path, [100], 5, 5, recorded) == {"held_out": 0.5, "entry": entry}
+    assert evaluated == [run.label]
+    changed = {ENV_ID: {**entry, "tau": 0.5}}  # the entry retuned since: the record is stale
+    Path(run.conf).write_text(yaml.safe_dump(changed))
+    assert kept_result(run, tmp_path, [100], 5, 5, recorded) is None
+    assert kept_result(run, tmp_path, [100], 5, 5, None) is None and evaluated == [run.label]
+
+
+def test_beyond_ddpgfd_report_keeps_the_shipped_section_until_every_cell_has_results(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import beyond_ddpgfd_report
+    import d3rlpy_peer
+    from beyond_ddpgfd_cells import TUNED, all_cells
+    from beyond_ddpgfd_report import SHIPPED_SECTION, TUNED_SECTION, write_report
+
+    monkeypatch.setattr(beyond_ddpgfd_report, "demonstrator_success", lambda regime, n: 1.0)
+    monkeypatch.setattr(d3rlpy_peer, "load_results", lambda regime, algo, seeds: [])
+    cells = all_cells(tmp_path, 300, 100, 2, [])
+    one = {"held_out": 0.95, "curve": [0.5, 0.95, 0.9], "wall_seconds": 30.0}
+    results = {key: [one, one] if key[1] in TUNED else [] for key in cells}
+    md = tmp_path / "benchmarks.md"
+    old = f"<!-- {SHIPPED_SECTION}:start -->\nmeasured before\n<!-- {SHIPPED_SECTION}:end -->\n"
+    md.write_text(old)
+    write_report(cells, results, [100, 200, 300], (2, 10), ("python x.py", "details."), md)
+    text = md.read_text()
+    assert text.startswith(old) and f"<!-- {TUNED_SECTION}:start -->" in text  # the shipped rows kept, tuned added
+    assert "python x.py --methods " + " ".join(TUNED) in text and "vanilla" not in text
+    assert text.count("| IBRL (DDPGfD's tuned TD3 settings) | 2 | 0.950 [") == 3  # one per regime
+    assert "| d3rlpy IQL | not run yet" in text and "gain over DDPGfD" not in text
+    results = {key: [one, one] for key in cells}
+    write_report(cells, results, [100, 200, 300], (2, 10), ("python x.py", "details."), md)
+    text = md.read_text()
+    assert "measured before" not in text and "| vanilla | 2 | 0.950 [" in text and "| DDPGfD | 2 |" in text
+    assert text.count(f"<!-- {TUNED_SECTION}:start -->") == 1
 
 
 def test_fetch_push_ablations_change_only_what_they_name(tmp_path: Path) -> None:
