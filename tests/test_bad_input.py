@@ -94,7 +94,9 @@ def test_ctrl_c_exits_130_with_one_line_and_leaves_nothing(n_envs: int, tmp_path
         time.sleep(0.2)  # until the workers run
     time.sleep(3)
     os.killpg(process.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole group
-    _, stderr = process.communicate(timeout=60)
+    # a bound on the clean-up, not a speed check: under two benchmark runs beside the suite on two cores
+    # the interrupted command took more than 60 s to exit (an idle machine: a few seconds)
+    _, stderr = process.communicate(timeout=180)
     # 130, or killed by SIGINT (-2), which a shell reports as 130 too: CPython re-raises SIGINT at exit when an
     # interrupt hit an import that ran code through PyRun (torch's), even though the command caught it
     assert process.returncode in (130, -signal.SIGINT) and stderr == "sb3-demos collect: interrupted\n", stderr[-3000:]
