@@ -41,6 +41,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from ibrl_proposals import proposal_curves
 from report import machine, write_section
 from stats import bootstrap_ci, iqm
 from zoo_runs import Run, checkpoint_success, first_at, run_all
@@ -99,12 +100,21 @@ def make_envs(task: str, n: int) -> list[Any]:
 
 
 def record(run: Run) -> None:
-    """Evaluate a finished run's checkpoints and final model on held-out placements; keep the curve in git."""
+    """Evaluate a finished run's checkpoints and final model on held-out placements; keep the curve in git.
+
+    An IBRL run also gets :func:`ibrl_proposals.proposal_curves` (added to a curve recorded before it was measured, while the
+    run is on this disk).
+    """
     method, task = run.label.split("-", 1)
     path = RECORDED / method / task / f"seed{run.seed}.json"
-    if path.exists():
+    data = json.loads(path.read_text()) if path.exists() else None
+    if data is not None and (method != "ibrl" or "rl_only" in data or not run.finished(RESULTS)):
         return
-    data = checkpoint_success(run, RESULTS, make_envs(task, N_CURVE), SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED))
+    envs = make_envs(task, N_CURVE)
+    if data is None:
+        data = checkpoint_success(run, RESULTS, envs, SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED))
+    if method == "ibrl":
+        data.update(proposal_curves(run, RESULTS, envs, SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED)))
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data))
 
@@ -249,8 +259,41 @@ def grid_report(parts: list[str]) -> str:
                     f"| {task} | {name} | {len(results)} of {n_seeds} | {iqm(finals):.2f} [{low:.2f}, {high:.2f}] | "
                     f"{by[20_000]}/{len(results)} | {by[40_000]}/{len(results)} | {first} | {wall:.1f} min |"
                 )
-        lines.append("")
+        lines += ["", *proposals_report(part), ""]
     return "\n".join(lines)
+
+
+def proposals_report(part: str) -> list[str]:
+    """IBRL's two proposals on their own, per task of a part (the IBRL runs that have them measured)."""
+    tasks, _, n_seeds, _ = PARTS[part]
+    rows = []
+    for task in tasks:
+        results = [r for r in load("ibrl", task, n_seeds) if "rl_only" in r]
+        if not results:
+            continue
+        best = [int(np.argmax(r["success"])) for r in results]
+        cells = [
+            np.mean([r["final"] for r in results]),
+            np.mean([r["final_rl_only"] for r in results]),
+            np.mean([r["il_only"] for r in results]),
+            np.mean([max(r["rl_only"]) for r in results]),
+            np.mean([r["success"][b] for r, b in zip(results, best, strict=True)]),
+            np.mean([r["il_share"][b] for r, b in zip(results, best, strict=True)]),
+            np.mean([r["il_share"][-1] for r in results]),
+        ]
+        rows.append(f"| {task} | {len(results)} | " + " | ".join(f"{value:.2f}" for value in cells) + " |")
+    if not rows:
+        return []
+    return [
+        "Where IBRL's success comes from (means over the seeds measured): the final model, its RL actor alone and its "
+        f"frozen IL policy alone on the {N_FINAL} final placements; on the {N_CURVE} curve placements the RL actor's "
+        "best checkpoint, IBRL's best checkpoint and the IL proposal's share of the acting choices there and at the end.",
+        "",
+        "| task | seeds | IBRL final | RL actor alone, final | IL policy alone | RL actor alone, best checkpoint "
+        "| IBRL, best checkpoint | IL share there | IL share, last checkpoint |",
+        "|---|---|---|---|---|---|---|---|---|",
+        *rows,
+    ]
 
 
 def figure(parts: list[str]) -> bool:
@@ -309,7 +352,11 @@ def main() -> None:
         if "clone" in args.part:
             measure_clones()
         for part in grid:
-            print(run_all(runs(part, args.methods, args.seeds, args.tasks), RESULTS, -1, n_jobs=args.n_jobs, after=record))
+            chosen = runs(part, args.methods, args.seeds, args.tasks)
+            print(run_all(chosen, RESULTS, -1, n_jobs=args.n_jobs, after=record))
+            for run in chosen:  # IBRL curves recorded before their proposals were measured
+                if run.finished(RESULTS):
+                    record(run)
     write_section("metaworld-experts", experts_report())
     write_section("metaworld-clones", clones_report())
     parts = list(PARTS)

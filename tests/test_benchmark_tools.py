@@ -376,6 +376,35 @@ def test_beyond_ddpgfd_report_keeps_the_shipped_section_until_every_cell_has_res
     assert text.count(f"<!-- {TUNED_SECTION}:start -->") == 1
 
 
+def test_ibrl_proposals_act_alone_and_ibrl_picks_one_of_them() -> None:
+    import torch as th
+    from ibrl_proposals import Proposal
+    from stable_baselines3 import TD3
+
+    from sb3_demos import IBRLTD3Policy
+
+    env = gym.make("ReacherPenaltySparse-v0")
+    model = TD3(IBRLTD3Policy, env, seed=0, policy_kwargs={"net_arch": [16, 16]})
+    other = TD3(IBRLTD3Policy, env, seed=1, policy_kwargs={"net_arch": [16, 16]})
+    policy = model.policy
+    policy.set_il_actor(other.policy.actor.state_dict())
+    obs = np.stack([env.observation_space.sample() for _ in range(64)])
+    rl, il = Proposal(policy, "rl").predict(obs)[0], Proposal(policy, "il").predict(obs)[0]
+    with th.no_grad():
+        expected_rl = policy.actor(th.as_tensor(obs, dtype=th.float32)).numpy()
+        expected_il = other.policy.actor(th.as_tensor(obs, dtype=th.float32)).numpy()
+    np.testing.assert_array_equal(rl, policy.unscale_action(np.clip(expected_rl, -1, 1)))
+    np.testing.assert_array_equal(il, policy.unscale_action(np.clip(expected_il, -1, 1)))
+    assert not np.allclose(rl, il)
+    policy.ibrl_counts["act"] = [0, 0]
+    chosen = model.predict(obs, deterministic=True)[0]
+    from_il = np.all(np.isclose(chosen, il, atol=1e-6), axis=1)
+    assert np.all(from_il | np.all(np.isclose(chosen, rl, atol=1e-6), axis=1))  # every row is one of the two
+    assert policy.ibrl_counts["act"] == [int(from_il.sum()), 64]  # the tally proposal_curves reads
+    with pytest.raises(ValueError, match="'rl' or 'il'"):
+        Proposal(policy, "bc")
+
+
 def test_fetch_push_ablations_change_only_what_they_name(tmp_path: Path) -> None:
     import yaml
     from fetch_learning import ablation, settings_of
