@@ -35,16 +35,17 @@ def write_report(cells: Cells, results: dict[tuple[str, str], list[dict[str, Any
         print(f"Section '{SHIPPED_SECTION}' kept as it is: no results kept here for {len(missing)} of its cells "
               f"({', '.join(missing[:4])}{', ...' if len(missing) > 4 else ''}).")  # fmt: skip
     else:
-        tables = regime_tables(shipped, results, checkpoints, n_seeds, n_held_out, against_ddpgfd=True)
+        tables = regime_tables(shipped, results, checkpoints, n_seeds, n_held_out, True, list(d3rlpy_peer.ALGOS))
         markdown = f"## Random targets: beyond DDPGfD\n\nCommand: `{command}` {details}\n\n{tables}"
         write_section(SHIPPED_SECTION, markdown, path)
     tuned = {key: runs for key, runs in cells.items() if key[1] in TUNED}
-    tables = regime_tables(tuned, results, checkpoints, n_seeds, n_held_out, against_ddpgfd=False)
+    known = [algo for algo in d3rlpy_peer.ALGOS if algo.endswith("_known")]  # the peer with the same care
+    tables = regime_tables(tuned, results, checkpoints, n_seeds, n_held_out, False, known)
     intro = (
         "The Q-filter, IBRL, prioritised and RLPD-style entries with "
         f"`{TUNED_FROM}`'s tuned {', '.join(TUNED_KEYS)} (and its demo ratio where the variant has one; RLPD-style "
-        "keeps its 50/50 sampling), beside d3rlpy at its defaults and with the settings known to work. Each run's "
-        "evaluation is kept in git (`benchmarks/recorded/beyond_ddpgfd`)."
+        "keeps its 50/50 sampling), beside d3rlpy with the settings known to work (at its defaults: the table above). "
+        "Each run's evaluation is kept in git (`benchmarks/recorded/beyond_ddpgfd`)."
     )
     markdown = (f"### The DDPGfD variants with DDPGfD's tuned TD3 settings\n\n{intro} Command: "
                 f"`{command} --methods {' '.join(TUNED)}` {details}\n\n{tables}")  # fmt: skip
@@ -52,8 +53,8 @@ def write_report(cells: Cells, results: dict[tuple[str, str], list[dict[str, Any
 
 
 def regime_tables(cells: Cells, results: dict[tuple[str, str], list[dict[str, Any]]], checkpoints: list[int],
-                  n_seeds: int, n_held_out: int, against_ddpgfd: bool) -> str:  # fmt: skip
-    """One table per regime of ``cells`` (vanilla's first when it is there), d3rlpy's cells beside each, its targets."""
+                  n_seeds: int, n_held_out: int, against_ddpgfd: bool, peer_algos: list[str]) -> str:  # fmt: skip
+    """One table per regime of ``cells`` (vanilla's first when it is there), d3rlpy's ``peer_algos`` beside, its targets."""
     rows: list[str] = []
     for regime in ["-", *sorted(REGIMES)]:
         keys = [key for key in cells if key[0] == regime]
@@ -71,7 +72,8 @@ def regime_tables(cells: Cells, results: dict[tuple[str, str], list[dict[str, An
             rows.append(cell_row(label, done, checkpoints, planned) if done else empty)
         peers: dict[str, list[dict[str, Any]]] = {}
         if regime != "-":
-            for algo, label in d3rlpy_peer.ALGOS.items():
+            for algo in peer_algos:
+                label = d3rlpy_peer.ALGOS[algo]
                 peer = d3rlpy_peer.load_results(regime, algo, range(1, n_seeds + 1))
                 rows.append(
                     cell_row(label, peer, checkpoints, n_seeds)

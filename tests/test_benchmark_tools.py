@@ -368,11 +368,14 @@ def test_beyond_ddpgfd_report_keeps_the_shipped_section_until_every_cell_has_res
     assert text.startswith(old) and f"<!-- {TUNED_SECTION}:start -->" in text  # the shipped rows kept, tuned added
     assert "python x.py --methods " + " ".join(TUNED) in text and "vanilla" not in text
     assert text.count("| IBRL (DDPGfD's tuned TD3 settings) | 2 | 0.950 [") == 3  # one per regime
-    assert "| d3rlpy IQL | not run yet" in text and "gain over DDPGfD" not in text
+    # the peer with the same care beside the tuned variants (d3rlpy's defaults are the shipped section's)
+    assert "| d3rlpy IQL, known-good settings | not run yet" in text and "| d3rlpy IQL | " not in text
+    assert "gain over DDPGfD" not in text
     results = {key: [one, one] for key in cells}
     write_report(cells, results, [100, 200, 300], (2, 10), ("python x.py", "details."), md)
     text = md.read_text()
     assert "measured before" not in text and "| vanilla | 2 | 0.950 [" in text and "| DDPGfD | 2 |" in text
+    assert text.count("| d3rlpy IQL | not run yet") == 3 and text.count("| d3rlpy IQL, known-good settings |") == 6
     assert text.count(f"<!-- {TUNED_SECTION}:start -->") == 1
 
 
