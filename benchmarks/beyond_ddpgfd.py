@@ -43,7 +43,7 @@ from typing import Any
 
 import numpy as np
 from bc_quality import batched_success
-from beyond_ddpgfd_cells import FIXED_SEED, HELD_OUT_SEED, METHODS, all_cells, base_path
+from beyond_ddpgfd_cells import FIXED_SEED, HELD_OUT_SEED, METHODS, all_cells, base_path, logs_demo_share
 from beyond_ddpgfd_report import write_report
 from regimes import ENV_ID, REGIMES, ROOT, regime_demos
 from report import machine
@@ -90,7 +90,7 @@ def evaluate(run: Run, root: Path, checkpoints: list[int], n_fixed: int, n_held_
         "held_out": batched_success(final, envs, n_held_out, HELD_OUT_SEED),
         "wall_seconds": wall_seconds(run, root),
     }
-    if run.label.endswith(("-prioritized", "-prioritized_tuned")):  # the demo share of its batches, logged with --verbose 1
+    if logs_demo_share(run.label.rpartition("-")[2]):  # the demo share of its batches, logged with --verbose 1
         shares = logged_values(run, root, "train/demo_ratio")
         while shares and shares[0] == 0.0:  # logged before the first batch was drawn (learning_starts)
             shares.pop(0)
@@ -117,7 +117,7 @@ def kept_result(run: Run, root: Path, checkpoints: list[int], n_fixed: int, n_he
         return None
     result = evaluate(run, root, checkpoints, n_fixed, n_held_out)
     if recorded is not None:
-        path = recorded / run.label / f"seed{run.seed}.json"
+        path = record_path(run, recorded)
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps({**result, "entry": run_entry(run)}))
     return result
@@ -130,9 +130,14 @@ def run_entry(run: Run) -> Any:
     return yaml.safe_load(run.conf_path().read_text())[ENV_ID]
 
 
+def record_path(run: Run, recorded: Path) -> Path:
+    """Where a run's evaluation is kept under ``recorded``: ``<label>/seed<N>.json``."""
+    return recorded / run.label / f"seed{run.seed}.json"
+
+
 def recorded_result(run: Run, recorded: Path | None) -> dict[str, Any] | None:
     """A run's evaluation kept in ``recorded`` from its current YAML entry, or ``None``."""
-    path = None if recorded is None else recorded / run.label / f"seed{run.seed}.json"
+    path = None if recorded is None else record_path(run, recorded)
     if path is None or not path.exists():
         return None
     data = json.loads(path.read_text())

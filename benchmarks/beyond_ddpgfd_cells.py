@@ -33,6 +33,11 @@ FIXED_SEED, HELD_OUT_SEED = 10_000, 20_000
 Cells = dict[tuple[str, str], list[Run]]  # (regime, method) -> its runs; ("-", "vanilla") uses no demonstrations
 
 
+def logs_demo_share(method: str) -> bool:
+    """Whether a cell's runs log their batches' demo share (prioritised replay, shipped or tuned: ``--verbose 1``)."""
+    return TUNED.get(method, method) == "prioritized"
+
+
 def with_recipe(settings: Any, recipe: dict[str, Any]) -> Any:
     """``settings`` with every demonstration recipe (a mapping with ``path`` and ``env_id``) replaced by ``recipe``."""
     if isinstance(settings, dict):
@@ -80,7 +85,7 @@ def all_cells(root: Path, n_timesteps: int, save_freq: int, n_seeds: int, ten_se
     for regime in sorted(REGIMES):
         for method in METHODS:
             conf = variant(root, method, regime, n_timesteps)
-            logs = ("--verbose", "1") if method.startswith("prioritized") else ()  # its demo share, from SB3's log
+            logs = ("--verbose", "1") if logs_demo_share(method) else ()  # its demo share, from SB3's log
             seeds = range(1, (max(n_seeds, 10) if method in ten_seeds and regime in ("R2", "R3") else n_seeds) + 1)
             cells[(regime, method)] = [
                 Run("td3", ENV_ID, conf, s, n_timesteps, f"{regime}-{method}", (*extra, *logs)) for s in seeds

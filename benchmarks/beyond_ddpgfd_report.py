@@ -12,7 +12,7 @@ from typing import Any
 import d3rlpy_peer
 import numpy as np
 from bc_quality import success
-from beyond_ddpgfd_cells import HELD_OUT_SEED, METHODS, TUNED, TUNED_FROM, TUNED_KEYS, Cells
+from beyond_ddpgfd_cells import HELD_OUT_SEED, METHODS, TUNED, TUNED_FROM, TUNED_KEYS, Cells, logs_demo_share
 from regimes import ENV_ID, REGIMES, regime_recipe
 from report import BENCHMARKS_MD, write_section
 from seed_cells import cell_row, held_out_iqm, paired_gain
@@ -84,8 +84,7 @@ def regime_tables(cells: Cells, results: dict[tuple[str, str], list[dict[str, An
                     peers[label] = peer
             complete = {key[1]: results[key] for key in keys if len(results[key]) == len(cells[key])}
             rows += ["", targets(regime, complete, peers, checkpoints, against_ddpgfd)]
-        per = [key for key in keys if key[1].startswith("prioritized")]
-        shares = [r["demo_share"] for key in per for r in results[key] if "demo_share" in r]
+        shares = [r["demo_share"] for key in keys if logs_demo_share(key[1]) for r in results[key] if "demo_share" in r]
         if shares:
             first, last = np.mean(shares, axis=0)
             rows.append("")
