@@ -26,7 +26,8 @@ placements (reset seeds 20 000 ..) and the final model on 100 others (reset seed
 deterministic actions.
 
 Resumable: runs live under ``benchmarks/results/metaworld`` (ignored by git); a finished run's
-curve is kept in git under ``benchmarks/recorded/metaworld/<method>/<task>/seed<N>.json``, the
+curve is kept in git under ``benchmarks/recorded/metaworld/<method>/<task>/seed<N>.json`` with the
+YAML entry it ran (a curve whose entry has changed since does not count: the run runs again), the
 experts' rates in ``benchmarks/recorded/metaworld/experts.json``; ``--report`` writes the
 sections ``metaworld-experts``, ``metaworld-clones`` and ``metaworld`` of docs/benchmarks.md and the figure
 ``docs/figures/metaworld.png`` from them. ``--n-jobs`` runs at a time, one torch thread each.
@@ -99,22 +100,40 @@ def make_envs(task: str, n: int) -> list[Any]:
     return [gym.make(env_id(task)) for _ in range(n)]
 
 
+def shipped_entry(method: str, task: str) -> Any:
+    """The YAML entry a method's run of a task runs now (its shipped file's settings of the task's id)."""
+    import yaml
+    from zoo_runs import REPO
+
+    return yaml.safe_load((REPO / "hyperparams" / METHODS[method][1]).read_text())[env_id(task)]
+
+
+def kept(method: str, task: str, seed: int) -> dict[str, Any] | None:
+    """A run's curve kept in git from the method's current YAML entry, or ``None`` (none, or the entry changed since)."""
+    path = RECORDED / method / task / f"seed{seed}.json"
+    data = json.loads(path.read_text()) if path.exists() else None
+    return data if data is not None and data.get("entry") == shipped_entry(method, task) else None
+
+
 def record(run: Run) -> None:
     """Evaluate a finished run's checkpoints and final model on held-out placements; keep the curve in git.
 
-    An IBRL run also gets :func:`ibrl_proposals.proposal_curves` (added to a curve recorded before it was measured, while the
-    run is on this disk).
+    The curve is kept with the YAML entry the run ran; a kept curve whose entry has changed since does not count
+    (:func:`kept`) and is replaced once the run has run again. An IBRL run also gets
+    :func:`ibrl_proposals.proposal_curves` (added to a curve recorded before it was measured, while the run is on
+    this disk).
     """
     method, task = run.label.split("-", 1)
-    path = RECORDED / method / task / f"seed{run.seed}.json"
-    data = json.loads(path.read_text()) if path.exists() else None
-    if data is not None and (method != "ibrl" or "rl_only" in data or not run.finished(RESULTS)):
+    data = kept(method, task, run.seed)
+    if not run.finished(RESULTS) or (data is not None and (method != "ibrl" or "rl_only" in data)):
         return
     envs = make_envs(task, N_CURVE)
     if data is None:
         data = checkpoint_success(run, RESULTS, envs, SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED))
+        data["entry"] = shipped_entry(method, task)
     if method == "ibrl":
         data.update(proposal_curves(run, RESULTS, envs, SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED)))
+    path = RECORDED / method / task / f"seed{run.seed}.json"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data))
 
@@ -196,8 +215,9 @@ def clones_report() -> str:
 
 
 def load(method: str, task: str, n_seeds: int) -> list[dict[str, Any]]:
-    found = [RECORDED / method / task / f"seed{seed}.json" for seed in range(1, n_seeds + 1)]
-    return [json.loads(p.read_text()) for p in found if p.exists()]
+    """The kept curves of seeds 1..n_seeds from the method's current YAML entry."""
+    found = [kept(method, task, seed) for seed in range(1, n_seeds + 1)]
+    return [data for data in found if data is not None]
 
 
 def experts_report() -> str:

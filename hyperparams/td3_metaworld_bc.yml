@@ -18,8 +18,8 @@
 
 MetaWorld-assembly-v3:
   n_timesteps: 40000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
@@ -27,9 +27,12 @@ MetaWorld-assembly-v3:
   learning_starts: 0
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -59,8 +62,8 @@ MetaWorld-assembly-v3:
 
 MetaWorld-box-close-v3:
   n_timesteps: 40000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
@@ -68,9 +71,12 @@ MetaWorld-box-close-v3:
   learning_starts: 0
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -100,8 +106,8 @@ MetaWorld-box-close-v3:
 
 MetaWorld-coffee-push-v3:
   n_timesteps: 40000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
@@ -109,9 +115,12 @@ MetaWorld-coffee-push-v3:
   learning_starts: 0
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -141,8 +150,8 @@ MetaWorld-coffee-push-v3:
 
 MetaWorld-stick-pull-v3:
   n_timesteps: 40000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
@@ -150,9 +159,12 @@ MetaWorld-stick-pull-v3:
   learning_starts: 0
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -182,8 +194,8 @@ MetaWorld-stick-pull-v3:
 
 MetaWorld-reach-v3:
   n_timesteps: 50000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
@@ -191,9 +203,12 @@ MetaWorld-reach-v3:
   learning_starts: 0
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -223,8 +238,8 @@ MetaWorld-reach-v3:
 
 MetaWorld-push-v3:
   n_timesteps: 50000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
@@ -232,9 +247,12 @@ MetaWorld-push-v3:
   learning_starts: 0
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -264,8 +282,8 @@ MetaWorld-push-v3:
 
 MetaWorld-pick-place-v3:
   n_timesteps: 50000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
@@ -273,9 +291,12 @@ MetaWorld-pick-place-v3:
   learning_starts: 0
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -305,8 +326,8 @@ MetaWorld-pick-place-v3:
 
 MetaWorld-door-open-v3:
   n_timesteps: 50000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
@@ -314,9 +335,12 @@ MetaWorld-door-open-v3:
   learning_starts: 0
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -346,8 +370,8 @@ MetaWorld-door-open-v3:
 
 MetaWorld-drawer-open-v3:
   n_timesteps: 50000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
@@ -355,9 +379,12 @@ MetaWorld-drawer-open-v3:
   learning_starts: 0
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -387,8 +414,8 @@ MetaWorld-drawer-open-v3:
 
 MetaWorld-hammer-v3:
   n_timesteps: 50000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
@@ -396,9 +423,12 @@ MetaWorld-hammer-v3:
   learning_starts: 0
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -428,8 +458,8 @@ MetaWorld-hammer-v3:
 
 MetaWorld-peg-insert-side-v3:
   n_timesteps: 50000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
@@ -437,9 +467,12 @@ MetaWorld-peg-insert-side-v3:
   learning_starts: 0
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -469,8 +502,8 @@ MetaWorld-peg-insert-side-v3:
 
 MetaWorld-disassemble-v3:
   n_timesteps: 50000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
@@ -478,9 +511,12 @@ MetaWorld-disassemble-v3:
   learning_starts: 0
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25

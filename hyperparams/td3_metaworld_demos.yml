@@ -7,18 +7,21 @@
 
 MetaWorld-assembly-v3:
   n_timesteps: 40000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -33,18 +36,21 @@ MetaWorld-assembly-v3:
 
 MetaWorld-box-close-v3:
   n_timesteps: 40000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -59,18 +65,21 @@ MetaWorld-box-close-v3:
 
 MetaWorld-coffee-push-v3:
   n_timesteps: 40000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -85,18 +94,21 @@ MetaWorld-coffee-push-v3:
 
 MetaWorld-stick-pull-v3:
   n_timesteps: 40000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -111,18 +123,21 @@ MetaWorld-stick-pull-v3:
 
 MetaWorld-reach-v3:
   n_timesteps: 50000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -137,18 +152,21 @@ MetaWorld-reach-v3:
 
 MetaWorld-push-v3:
   n_timesteps: 50000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -163,18 +181,21 @@ MetaWorld-push-v3:
 
 MetaWorld-pick-place-v3:
   n_timesteps: 50000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -189,18 +210,21 @@ MetaWorld-pick-place-v3:
 
 MetaWorld-door-open-v3:
   n_timesteps: 50000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -215,18 +239,21 @@ MetaWorld-door-open-v3:
 
 MetaWorld-drawer-open-v3:
   n_timesteps: 50000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -241,18 +268,21 @@ MetaWorld-drawer-open-v3:
 
 MetaWorld-hammer-v3:
   n_timesteps: 50000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -267,18 +297,21 @@ MetaWorld-hammer-v3:
 
 MetaWorld-peg-insert-side-v3:
   n_timesteps: 50000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -293,18 +326,21 @@ MetaWorld-peg-insert-side-v3:
 
 MetaWorld-disassemble-v3:
   n_timesteps: 50000
-  policy: "MlpPolicy"
-  learning_rate: !!float 3e-4
+  policy: "sb3_demos.RLPDTD3Policy"
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25

@@ -3,23 +3,29 @@
 # buffer) plus a frozen policy cloned from the same demonstrations that proposes an action beside
 # the RL actor; acting and the TD target take the proposal the critics value more. The cloning
 # uses every demonstration (no validation split: 3 episodes) for 1000 epochs (one batch each).
-# The IL policy also acts for the warm-up, the 1000 steps before learning_starts (warmup: il,
-# deterministic, no noise: IBRL's warm-up episodes, 50 in IBRL; vanilla acts at random there).
+# The IL policy also acts for the warm-up, the 5000 steps before learning_starts (warmup: il,
+# deterministic, no noise: IBRL's 50 warm-up episodes; vanilla acts at random there). The critics
+# have LayerNorm, as IBRL's Meta-World critics do (IBRLTD3Policy's critic_layer_norm). Departure
+# from IBRL: the 3 demonstrations are a quarter of every batch (the demo buffer of
+# td3_metaworld_demos.yml), where IBRL preloads them into its replay at their natural share.
 
 MetaWorld-assembly-v3:
   n_timesteps: 40000
   policy: "sb3_demos.IBRLTD3Policy"
-  learning_rate: !!float 3e-4
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -41,17 +47,20 @@ MetaWorld-assembly-v3:
 MetaWorld-box-close-v3:
   n_timesteps: 40000
   policy: "sb3_demos.IBRLTD3Policy"
-  learning_rate: !!float 3e-4
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -73,17 +82,20 @@ MetaWorld-box-close-v3:
 MetaWorld-coffee-push-v3:
   n_timesteps: 40000
   policy: "sb3_demos.IBRLTD3Policy"
-  learning_rate: !!float 3e-4
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -105,17 +117,20 @@ MetaWorld-coffee-push-v3:
 MetaWorld-stick-pull-v3:
   n_timesteps: 40000
   policy: "sb3_demos.IBRLTD3Policy"
-  learning_rate: !!float 3e-4
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -137,17 +152,20 @@ MetaWorld-stick-pull-v3:
 MetaWorld-reach-v3:
   n_timesteps: 50000
   policy: "sb3_demos.IBRLTD3Policy"
-  learning_rate: !!float 3e-4
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -169,17 +187,20 @@ MetaWorld-reach-v3:
 MetaWorld-push-v3:
   n_timesteps: 50000
   policy: "sb3_demos.IBRLTD3Policy"
-  learning_rate: !!float 3e-4
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -201,17 +222,20 @@ MetaWorld-push-v3:
 MetaWorld-pick-place-v3:
   n_timesteps: 50000
   policy: "sb3_demos.IBRLTD3Policy"
-  learning_rate: !!float 3e-4
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -233,17 +257,20 @@ MetaWorld-pick-place-v3:
 MetaWorld-door-open-v3:
   n_timesteps: 50000
   policy: "sb3_demos.IBRLTD3Policy"
-  learning_rate: !!float 3e-4
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -265,17 +292,20 @@ MetaWorld-door-open-v3:
 MetaWorld-drawer-open-v3:
   n_timesteps: 50000
   policy: "sb3_demos.IBRLTD3Policy"
-  learning_rate: !!float 3e-4
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -297,17 +327,20 @@ MetaWorld-drawer-open-v3:
 MetaWorld-hammer-v3:
   n_timesteps: 50000
   policy: "sb3_demos.IBRLTD3Policy"
-  learning_rate: !!float 3e-4
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -329,17 +362,20 @@ MetaWorld-hammer-v3:
 MetaWorld-peg-insert-side-v3:
   n_timesteps: 50000
   policy: "sb3_demos.IBRLTD3Policy"
-  learning_rate: !!float 3e-4
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -361,17 +397,20 @@ MetaWorld-peg-insert-side-v3:
 MetaWorld-disassemble-v3:
   n_timesteps: 50000
   policy: "sb3_demos.IBRLTD3Policy"
-  learning_rate: !!float 3e-4
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
   tau: 0.01
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25

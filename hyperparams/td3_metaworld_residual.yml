@@ -12,7 +12,7 @@
 MetaWorld-assembly-v3: &td3-metaworld-residual
   n_timesteps: 40000
   policy: "sb3_demos.ResidualTD3Policy"
-  learning_rate: !!float 3e-4
+  learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
   gamma: 0.99
@@ -20,10 +20,13 @@ MetaWorld-assembly-v3: &td3-metaworld-residual
   learning_starts: 0
   train_freq: 2
   gradient_steps: 1
+  policy_delay: 1
+  target_policy_noise: 0.1
+  target_noise_clip: 0.3
   n_steps: 3
   noise_type: "normal"
   noise_std: 0.5
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
   env_wrapper:
     - sb3_demos.ResidualActionWrapper:
         base: metaworld

@@ -347,6 +347,33 @@ def test_beyond_ddpgfd_results_are_recorded_with_their_entry_and_stale_ones_do_n
     assert kept_result(run, tmp_path, [100], 5, 5, None) is None and evaluated == [run.label]
 
 
+def test_metaworld_curves_are_kept_with_their_entry_and_stale_ones_do_not_count(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import metaworld_demos
+    from metaworld_demos import kept, load, record, runs, shipped_entry
+
+    monkeypatch.setattr(metaworld_demos, "RECORDED", tmp_path / "recorded")
+    monkeypatch.setattr(metaworld_demos, "RESULTS", tmp_path / "results")
+    monkeypatch.setattr(metaworld_demos, "make_envs", lambda task, n: [])
+    curve = {"timesteps": [2500], "success": [0.5], "final": 0.4}
+    monkeypatch.setattr(metaworld_demos, "checkpoint_success", lambda *args: dict(curve))
+    run = runs("ibrl", ["td3"], 1, ["assembly-v3"])[0]
+    record(run)  # not finished: nothing kept
+    assert kept("td3", "assembly-v3", 1) is None and load("td3", "assembly-v3", 5) == []
+    run.run_dir(tmp_path / "results").mkdir(parents=True)
+    (run.run_dir(tmp_path / "results") / f"{run.env_id}.zip").write_bytes(b"")  # finished (no conf.yml: counts)
+    record(run)
+    entry = shipped_entry("td3", "assembly-v3")
+    assert entry["policy_delay"] == 1 and kept("td3", "assembly-v3", 1) == {**curve, "entry": entry}
+    assert load("td3", "assembly-v3", 5) == [{**curve, "entry": entry}]
+    path = tmp_path / "recorded" / "td3" / "assembly-v3" / "seed1.json"
+    path.write_text(json.dumps({**curve, "entry": {**entry, "learning_rate": 3e-4}}))  # kept from other settings
+    assert kept("td3", "assembly-v3", 1) is None and load("td3", "assembly-v3", 5) == []
+    path.write_text(json.dumps(curve))  # kept before entries were: stale too
+    assert kept("td3", "assembly-v3", 1) is None
+
+
 def test_beyond_ddpgfd_report_keeps_the_shipped_section_until_every_cell_has_results(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:

@@ -16,6 +16,8 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 import sb3_demos_envs  # noqa: F401
 from sb3_demos.data.collection import collect_demos
 from sb3_demos.data.demos import DemoDataset
+from stable_baselines3.td3.policies import Actor
+
 from sb3_demos.methods.ibrl import IBRLCallback, IBRLTD3Policy
 
 ENV_ID = "ReacherPenaltyRandomSparse-v0"
@@ -260,3 +262,48 @@ def test_a_policy_state_without_the_normalisation_buffers_loads(demos: DemoDatas
     assert th.equal(fresh.policy.il_observations(obs), obs)
     with pytest.raises(RuntimeError, match="Missing key"):
         fresh.policy.load_state_dict({k: v for k, v in state.items() if k != "il_ready"})  # other keys stay required
+
+
+def test_rlpd_critics_layer_norm_and_one_target_subset_for_both_proposals(demos: DemoDataset, tmp_path: Path) -> None:
+    kwargs = {"net_arch": [16, 16], "critic_layer_norm": True, "n_critics": 4, "n_target_critics": 2}
+    model = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=0, learning_starts=50, policy_kwargs=kwargs)
+    policy = model.policy
+    for critic in (policy.critic, policy.critic_target):
+        assert len(critic.q_networks) == 4
+        assert all(sum(isinstance(layer, th.nn.LayerNorm) for layer in q_net) == 2 for q_net in critic.q_networks)
+    assert policy.critic.target_subset is None and policy.critic_target.target_subset == 2
+    plain = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=0, policy_kwargs={"net_arch": [16, 16]}).policy
+    assert not any(isinstance(layer, th.nn.LayerNorm) for layer in plain.critic.modules())  # default: TD3's critics
+    assert type(plain.critic).__name__ == "ContinuousCritic"
+    # the target's selection compares both proposals on the same random pair of target critics
+    generator = th.Generator().manual_seed(1)
+    policy.set_il_actor({key: th.randn(value.shape, generator=generator) for key, value in policy.actor.state_dict().items()})
+    obs = th.as_tensor(demos.observations)
+    n = len(obs)
+    with th.no_grad():
+        rl, il = Actor.forward(policy.actor_target, obs), policy.il_actions(obs)
+        inputs = th.cat([th.cat([obs, obs]), th.cat([rl, il])], dim=1)
+        q_all = th.cat([q_net(inputs) for q_net in policy.critic_target.q_networks], dim=1)
+    wins = []
+    for seed in range(10):
+        th.manual_seed(seed)
+        with th.no_grad():
+            chosen = policy.actor_target(obs)
+        th.manual_seed(seed)
+        q_min = q_all[:, th.randperm(4)[:2]].min(dim=1).values
+        il_wins = q_min[n:] > q_min[:n]
+        wins.append(int(il_wins.sum()))
+        np.testing.assert_allclose(chosen.numpy(), th.where(il_wins[:, None], il, rl).numpy(), rtol=0, atol=1e-6)
+    assert 0 < sum(wins) < 10 * n and len(set(wins)) > 1  # both proposals win, and the random pair matters
+    model.learn(80, callback=IBRLCallback(demos=demos, n_epochs=5, verbose=0))  # trains through TD3's update
+    model.save(tmp_path / "ln.zip")
+    loaded = TD3.load(tmp_path / "ln.zip")
+    assert loaded.policy.critic_layer_norm and loaded.policy.critic_target.target_subset == 2
+    np.testing.assert_array_equal(
+        loaded.predict(demos.observations[:32], deterministic=True)[0],
+        model.predict(demos.observations[:32], deterministic=True)[0],
+    )
+    with pytest.raises(TypeError, match="critic_layer_norm"):
+        TD3(IBRLTD3Policy, gym.make(ENV_ID), policy_kwargs={"critic_layer_norm": 1})
+    with pytest.raises(ValueError, match="n_target_critics"):
+        TD3(IBRLTD3Policy, gym.make(ENV_ID), policy_kwargs={"n_critics": 2, "n_target_critics": 3})

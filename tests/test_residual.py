@@ -168,3 +168,23 @@ def test_demos_on_a_residual_env_become_residual_actions(tmp_path: Path, monkeyp
     behaviour_clone(model(), str(path), n_epochs=1, validation_fraction=0.0, progress_bar=False, verbose=0)  # converts too
     fitted = np.concatenate(targets)
     np.testing.assert_allclose(np.sort(fitted, axis=0), np.sort(converted.actions, axis=0), atol=1e-6)
+
+
+def test_residual_td3_with_layer_norm_critics_starts_at_zero_and_saves(tmp_path: Path) -> None:
+    env = ResidualActionWrapper(gym.make(ENV_ID), base="ik")
+    kwargs = {"net_arch": [32, 32], "critic_layer_norm": True, "n_target_critics": None}
+    model = TD3(ResidualTD3Policy, env, seed=0, learning_starts=20, policy_kwargs=kwargs)
+    policy = model.policy
+    assert all(sum(isinstance(layer, th.nn.LayerNorm) for layer in q_net) == 2 for q_net in policy.critic.q_networks)
+    assert len(policy.critic_target.q_networks) == 2 and policy.critic_target.target_subset is None
+    obs, _ = env.reset(seed=0)
+    assert not model.predict(obs, deterministic=True)[0].any()  # the output layer still starts at zero
+    plain = TD3(ResidualTD3Policy, env, seed=0, policy_kwargs={"net_arch": [32, 32]}).policy
+    assert type(plain.critic).__name__ == "ContinuousCritic"  # default: TD3's critics
+    model.learn(60)
+    model.save(tmp_path / "residual_ln.zip")
+    loaded = TD3.load(tmp_path / "residual_ln.zip")
+    assert loaded.policy.critic_layer_norm
+    np.testing.assert_array_equal(loaded.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0])
+    with pytest.raises(TypeError, match="critic_layer_norm"):
+        TD3(ResidualTD3Policy, env, policy_kwargs={"critic_layer_norm": "yes"})

@@ -35,6 +35,7 @@ def test_ibrl_yaml_collects_3_scripted_demos_trains_and_enjoys(repo: Path, tmp_p
         buffer = pickle.load(file)
     assert isinstance(buffer, DemoReplayBuffer) and buffer.n_demos == len(demos) and buffer.n_steps == 3
     model = TD3.load(tmp_path / "logs" / "td3" / f"{ENV_ID}_1" / f"{ENV_ID}.zip")
+    assert model.policy.critic_layer_norm and model.policy_delay == 1 and model.target_policy_noise == 0.1  # IBRL's
     with th.no_grad():
         il = model.policy.il_actor(th.as_tensor(buffer.observations[:100, 0])).numpy()
     np.testing.assert_allclose(buffer.actions[:100, 0], il, rtol=0, atol=1e-6)  # warmup: il, up to learning_starts
@@ -53,7 +54,7 @@ def test_ibrl_yaml_collects_3_scripted_demos_trains_and_enjoys(repo: Path, tmp_p
 def test_the_demo_yamls_add_only_the_demonstrations_to_the_vanilla_one(repo: Path) -> None:
     vanilla = yaml.safe_load((repo / "hyperparams" / "td3_metaworld.yml").read_text())
     for name, extra_policy in (
-        ("td3_metaworld_demos.yml", "MlpPolicy"),
+        ("td3_metaworld_demos.yml", "sb3_demos.RLPDTD3Policy"),
         ("td3_metaworld_ibrl.yml", "sb3_demos.IBRLTD3Policy"),
     ):
         with_demos = yaml.safe_load((repo / "hyperparams" / name).read_text())
@@ -77,7 +78,7 @@ def test_the_clone_start_yaml_is_the_demo_yaml_plus_the_clone_recipe(repo: Path)
     assert set(clone) == set(demos)
     for env_id, settings in demos.items():
         other = dict(clone[env_id])
-        assert other.pop("learning_starts") == 0 and settings["learning_starts"] == 1000
+        assert other.pop("learning_starts") == 0 and settings["learning_starts"] == 5000
         callbacks = other.pop("callback")
         assert callbacks[0] == "sb3_demos.DemoBufferCallback" and callbacks[0] == settings["callback"][0]
         recipe = other["replay_buffer_kwargs"]["demos"]

@@ -63,21 +63,23 @@ from stable_baselines3.common.vec_env import VecNormalize
 from stable_baselines3.td3.policies import Actor, TD3Policy
 
 from sb3_demos.data.demos import DemoDataset
+from sb3_demos.policies.critics import OptionalRLPDCriticsMixin
 
 
-def choose(critic: Any, observations: PyTorchObs, rl_actions: th.Tensor, il_actions: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
+def choose(critic: Any, observations: th.Tensor, rl_actions: th.Tensor, il_actions: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
     """Per state, the action of the two with the higher ``min_i Q_i(s, a)``; ties go to the RL actor.
 
     :param critic: a ``ContinuousCritic`` (returns one Q-value tensor per critic)
-    :param observations: a batch of (preprocessed) observations
+    :param observations: a batch of (preprocessed) observations, a tensor
     :param rl_actions: the RL actor's actions, in [-1, 1]
     :param il_actions: the IL policy's actions, in [-1, 1]
     :return: the chosen actions, and a bool tensor (one per state) that is ``True`` where the IL action won
     """
-    with th.no_grad():
-        q_rl = th.cat(critic(observations, rl_actions), dim=1).min(dim=1).values
-        q_il = th.cat(critic(observations, il_actions), dim=1).min(dim=1).values
-    il_wins = q_il > q_rl
+    n_states = rl_actions.shape[0]
+    with th.no_grad():  # one call: a target ensemble's random subset (n_target_critics) is the same for both proposals
+        both = th.cat(critic(th.cat([observations, observations]), th.cat([rl_actions, il_actions])), dim=1)
+        q_min = both.min(dim=1).values
+    il_wins = q_min[n_states:] > q_min[:n_states]
     return th.where(il_wins[:, None], il_actions, rl_actions), il_wins
 
 
@@ -107,11 +109,20 @@ class IBRLTargetActor(Actor):
         return chosen
 
 
-class IBRLTD3Policy(TD3Policy):
+class IBRLTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
     """TD3/DDPG policy with IBRL's IL policy beside the actor (see the module docstring).
 
-    Takes TD3Policy's arguments (``net_arch``, ``n_critics``, ...). Until the IL policy is set
-    (``il_ready``, by :class:`IBRLCallback` or :meth:`set_il_actor`) it is exactly ``TD3Policy``.
+    Until the IL policy is set (``il_ready``, by :class:`IBRLCallback` or :meth:`set_il_actor`) it
+    is exactly ``TD3Policy`` (with the default critics). The critics can be RLPD's
+    (:class:`~sb3_demos.policies.critics.OptionalRLPDCriticsMixin`), as in IBRL's own networks:
+    LayerNorm in its Meta-World critics, an ensemble with a random pair in the target in its
+    state-based ones; the target's selection compares both proposals on the same random subset.
+
+    :param critic_layer_norm: LayerNorm after every hidden layer of the Q-networks
+    :param n_target_critics: size of the random subset of target critics the TD target (and the
+        target's selection) takes the minimum over; ``None``: all of them, TD3's rule
+    :param args: ``TD3Policy``'s arguments (``net_arch``, ``n_critics``, ...)
+    :param kwargs: ``TD3Policy``'s keyword arguments
     """
 
     actor_target: IBRLTargetActor
@@ -219,7 +230,8 @@ class IBRLTD3Policy(TD3Policy):
         actions = self.actor(observation)
         if not bool(self.il_ready):
             return actions
-        chosen, il_wins = choose(self.critic, observation, actions, self.il_actions(cast(th.Tensor, observation)))
+        obs = cast(th.Tensor, observation)  # Box observations (see set_observation_statistics)
+        chosen, il_wins = choose(self.critic, obs, actions, self.il_actions(obs))
         self.count("act", il_wins)
         return chosen
 

@@ -133,6 +133,49 @@ class RLPDCriticsMixin:
             target.target_subset = self.n_target_critics
 
 
+class OptionalRLPDCriticsMixin:
+    """RLPD's critic options on a TD3 policy whose defaults stay TD3's (:class:`~sb3_demos.IBRLTD3Policy`, ...).
+
+    With ``critic_layer_norm=False`` and ``n_target_critics=None`` (the defaults) the critics are
+    TD3's own ``ContinuousCritic``; otherwise :class:`EnsembleCritic`, as in :class:`RLPDTD3Policy`.
+
+    :param critic_layer_norm: LayerNorm after every hidden layer of the Q-networks
+    :param n_target_critics: size of the random subset of target critics the TD target takes the
+        minimum over, in ``[1, n_critics]``; ``None``: all of them, TD3's rule
+    :param args: the policy's arguments
+    :param kwargs: the policy's keyword arguments
+    """
+
+    critic_kwargs: dict[str, Any]
+    critic_target: ContinuousCritic
+    device: th.device
+
+    def __init__(
+        self, *args: Any, critic_layer_norm: bool = False, n_target_critics: int | None = None, **kwargs: Any
+    ) -> None:
+        if critic_layer_norm is not False or n_target_critics is not None:
+            check_rlpd_options(critic_layer_norm, kwargs.get("n_critics", 2), n_target_critics)
+        self.critic_layer_norm = critic_layer_norm
+        self.n_target_critics = n_target_critics
+        super().__init__(*args, **kwargs)
+
+    def make_critic(self, features_extractor: Any = None) -> ContinuousCritic:
+        if not self.critic_layer_norm and self.n_target_critics is None:
+            return super().make_critic(features_extractor)  # type: ignore[misc]
+        critic_kwargs = self._update_features_extractor(self.critic_kwargs, features_extractor)  # type: ignore[attr-defined]
+        return EnsembleCritic(**critic_kwargs, layer_norm=self.critic_layer_norm).to(self.device)
+
+    def _build(self, lr_schedule: Any) -> None:
+        super()._build(lr_schedule)  # type: ignore[misc]
+        if isinstance(self.critic_target, EnsembleCritic):
+            self.critic_target.target_subset = self.n_target_critics
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data: dict[str, Any] = super()._get_constructor_parameters()  # type: ignore[misc]
+        data.update(critic_layer_norm=self.critic_layer_norm, n_target_critics=self.n_target_critics)
+        return data
+
+
 class RLPDTD3Policy(RLPDCriticsMixin, TD3Policy):
     """TD3/DDPG policy with RLPD's critics (see the module docstring).
 

@@ -14,6 +14,7 @@ from stable_baselines3.common.torch_layers import CombinedExtractor
 from stable_baselines3.sac.policies import SACPolicy
 from stable_baselines3.td3.policies import TD3Policy
 
+from sb3_demos.policies.critics import OptionalRLPDCriticsMixin
 from sb3_demos.policies.noise_base import NoiseBaseActorCriticPolicy
 
 
@@ -27,13 +28,20 @@ def _zero_last_linear(module: th.nn.Module) -> None:
             linears[-1].bias.zero_()
 
 
-class ResidualTD3Policy(TD3Policy):
+class ResidualTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
     """TD3/DDPG policy whose actor's output layer starts at zero (residual learning).
 
     With :class:`sb3_demos.ResidualActionWrapper` the first deterministic actions are
     then exactly zero corrections, i.e. the base controller itself. Only the initialisation
     differs from ``TD3Policy``; a loaded model keeps its trained weights. Use
-    ``policy: sb3_demos.ResidualTD3Policy`` for ``td3`` and ``ddpg``.
+    ``policy: sb3_demos.ResidualTD3Policy`` for ``td3`` and ``ddpg``. The critics can be RLPD's
+    (:class:`~sb3_demos.policies.critics.OptionalRLPDCriticsMixin`; default: TD3's).
+
+    :param critic_layer_norm: LayerNorm after every hidden layer of the Q-networks
+    :param n_target_critics: size of the random subset of target critics the TD target takes the
+        minimum over; ``None``: all of them, TD3's rule
+    :param args: ``TD3Policy``'s arguments
+    :param kwargs: ``TD3Policy``'s keyword arguments
     """
 
     def _build(self, lr_schedule: Any) -> None:
