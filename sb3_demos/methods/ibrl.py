@@ -12,9 +12,10 @@ RL actor. Acting and the TD target both take, per state, the proposal the critic
 The RL actor trains as usual (``-Q(s, pi(s))``), so IBRL's policy is TD3's ``train`` unchanged: the
 selection lives in the policy (``_predict``) and in the target actor's ``forward``
 (:class:`IBRLTargetActor`, an ``Actor`` whose parameters, state-dict keys and Polyak update are
-the plain target actor's). Differences from the reference implementation: the exploration and
-smoothing noise are added after the selection (to the IL action too, when it wins), and the
-selection is hard (no soft/Boltzmann variant).
+the plain target actor's). Differences from the reference implementation: acting selects with
+the online critics (the reference's with the target critics), the exploration and smoothing noise
+are added after the selection (to the IL action too, when it wins), and the selection is hard (no
+soft/Boltzmann variant).
 
 :class:`IBRLCallback` makes the IL policy at training start: by behaviour cloning on the
 demonstrations (:func:`~sb3_demos.behaviour_clone` fits the actor; its weights are copied to
