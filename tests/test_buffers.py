@@ -191,6 +191,26 @@ def test_ratio_schedule_decays_linearly() -> None:
     assert buffer.current_demo_ratio() == pytest.approx(0.2)
 
 
+def test_no_fixed_ratio_samples_one_uniform_pool() -> None:
+    """``demo_ratio=None``: every stored transition equally likely, demonstrations at their natural share."""
+    buffer = make_buffer(make_dataset([1.0] * 10), n_envs=2, demo_ratio=None)
+    assert buffer.sample(20).observations.shape[0] == 20 and buffer.last_n_demo_samples == 20  # no online data yet
+    add_online(buffer, 15)  # 15 rows x 2 envs = 30 online transitions beside 10 demonstrations
+    np.random.seed(0)
+    counts = []
+    for _ in range(2000):
+        buffer.sample(40)
+        counts.append(buffer.last_n_demo_samples)
+    assert len(set(counts)) > 5  # drawn per batch, not fixed
+    assert np.mean(counts) / 40 == pytest.approx(10 / 40, abs=0.01)  # 10 of 40 stored transitions
+    rows, _, n_online = buffer.last_batch_indices
+    demo_rows = rows[n_online:] - buffer.buffer_size  # the demonstration part follows the online rows
+    assert n_online == 40 - counts[-1] and (rows[:n_online] < 15).all() and ((0 <= demo_rows) & (demo_rows < 10)).all()
+    assert buffer.current_demo_ratio() == counts[-1] / 40  # logged: the last batch's share
+    with pytest.raises(ValueError, match="demo_ratio_end"):
+        make_buffer(make_dataset([1.0] * 10), demo_ratio=None, demo_ratio_end=0.1, demo_ratio_decay_steps=10)
+
+
 def test_demos_never_overwritten_by_fifo() -> None:
     dataset = make_dataset([1.0] * 6)
     buffer = DemoReplayBuffer(10, OBS_SPACE, ACT_SPACE, device="cpu", demos=dataset)

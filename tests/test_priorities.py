@@ -123,7 +123,6 @@ def test_pickled_with_the_buffer_without_the_model(demos: DemoDataset, tmp_path:
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"demo_ratio": None}, r"demo_ratio=None.*needs `prioritized=True`"),
         ({"prioritized": True, "priority_alpha": -1.0}, "priority_alpha"),
         ({"prioritized": True, "priority_eps": 0.0}, "priority_eps"),
         ({"prioritized": True, "priority_eps_demo": float("nan")}, "priority_eps_demo"),

@@ -83,7 +83,10 @@ class DemoReplayBuffer(TwoPartSampling, ReplayBuffer):
     :param handle_timeout_termination: treat time-limit ends as non-terminal, as SB3 does
     :param demos: a ``.npz`` path, ``minari:<dataset_id>``, a recipe dict (see :class:`sb3_demos.DemoRecipe`:
         collected and cached when the file is missing), or a :class:`~sb3_demos.DemoDataset`
-    :param demo_ratio: fraction of every batch drawn from the demonstrations, in [0, 1]
+    :param demo_ratio: fraction of every batch drawn from the demonstrations, in [0, 1]; ``None``:
+        no fixed share, both parts are one pool (every stored transition, demonstration or online,
+        equally likely: the demonstrations' natural share, as in a replay they are preloaded into;
+        with ``prioritized``, by priority)
     :param demo_ratio_end: if given, the ratio moves linearly from ``demo_ratio`` to this value
         over ``demo_ratio_decay_steps`` env steps (counted from the transitions added)
     :param demo_ratio_decay_steps: length of the linear schedule, in env steps
@@ -135,8 +138,6 @@ class DemoReplayBuffer(TwoPartSampling, ReplayBuffer):
             raise ValueError("DemoReplayBuffer needs `demos`: a .npz path or a recipe dict")
         if not isinstance(prioritized, bool):
             raise TypeError(f"`prioritized` must be a bool, got {prioritized!r}")
-        if demo_ratio is None and not prioritized:
-            raise ValueError("`demo_ratio=None` (the share set by priorities) needs `prioritized=True`")
         if demo_ratio is not None:
             check_ratio("demo_ratio", demo_ratio)
         elif demo_ratio_end is not None:
@@ -314,7 +315,12 @@ class DemoReplayBuffer(TwoPartSampling, ReplayBuffer):
         online_size = self.buffer_size if self.full else self.pos
         if self.priorities is not None:
             return self._prioritized_sample(batch_size, online_size, env)
-        n_demo = batch_size if online_size == 0 else round(self.current_demo_ratio() * batch_size)
+        if online_size == 0:
+            n_demo = batch_size
+        elif self.demo_ratio is None:  # one uniform pool: the batch's demo count is binomial in their share
+            n_demo = int(np.random.binomial(batch_size, self.n_demos / (self.n_demos + online_size * self.n_envs)))
+        else:
+            n_demo = round(self.current_demo_ratio() * batch_size)
         if n_demo > 0 and self.n_demos == 0:
             raise ValueError("the demonstration part is empty")
         self.last_n_demo_samples = n_demo
