@@ -115,14 +115,33 @@ def check_rlpd_options(critic_layer_norm: Any, n_critics: Any, n_target_critics:
 
 
 class RLPDCriticsMixin:
-    """``make_critic`` and the target subset shared by :class:`RLPDTD3Policy` and :class:`RLPDSACPolicy`."""
+    """RLPD's critic options on a TD3/SAC policy: the critics, the target subset and what a saved model keeps.
 
+    Shared by :class:`RLPDTD3Policy`, :class:`RLPDSACPolicy` (always an :class:`EnsembleCritic`) and,
+    through :class:`OptionalRLPDCriticsMixin`, by policies whose critics stay SB3's unless an option is set.
+
+    :param critic_layer_norm: LayerNorm after every hidden layer of the Q-networks
+    :param n_target_critics: size of the random subset of target critics the TD target takes the
+        minimum over, in ``[1, n_critics]``; ``None``: all of them, TD3's and SAC's rule
+    :param args: the policy's arguments
+    :param kwargs: the policy's keyword arguments
+    """
+
+    #: ``False``: SB3's own critics when neither option is used (the options are checked only when set)
+    always_ensemble = True
     critic_kwargs: dict[str, Any]
-    critic_layer_norm: bool
-    n_target_critics: int | None
     device: th.device
 
-    def make_critic(self, features_extractor: Any = None) -> EnsembleCritic:
+    def __init__(self, *args: Any, critic_layer_norm: bool, n_target_critics: int | None, **kwargs: Any) -> None:
+        if self.always_ensemble or critic_layer_norm is not False or n_target_critics is not None:
+            check_rlpd_options(critic_layer_norm, kwargs.get("n_critics", 2), n_target_critics)
+        self.critic_layer_norm = critic_layer_norm
+        self.n_target_critics = n_target_critics
+        super().__init__(*args, **kwargs)
+
+    def make_critic(self, features_extractor: Any = None) -> ContinuousCritic:
+        if not self.always_ensemble and not self.critic_layer_norm and self.n_target_critics is None:
+            return super().make_critic(features_extractor)  # type: ignore[misc]
         critic_kwargs = self._update_features_extractor(self.critic_kwargs, features_extractor)  # type: ignore[attr-defined]
         return EnsembleCritic(**critic_kwargs, layer_norm=self.critic_layer_norm).to(self.device)
 
@@ -132,8 +151,13 @@ class RLPDCriticsMixin:
         if isinstance(target, EnsembleCritic):
             target.target_subset = self.n_target_critics
 
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data: dict[str, Any] = super()._get_constructor_parameters()  # type: ignore[misc]
+        data.update(critic_layer_norm=self.critic_layer_norm, n_target_critics=self.n_target_critics)
+        return data
 
-class OptionalRLPDCriticsMixin:
+
+class OptionalRLPDCriticsMixin(RLPDCriticsMixin):
     """RLPD's critic options on a TD3 policy whose defaults stay TD3's (:class:`~sb3_demos.IBRLTD3Policy`, ...).
 
     With ``critic_layer_norm=False`` and ``n_target_critics=None`` (the defaults) the critics are
@@ -146,34 +170,12 @@ class OptionalRLPDCriticsMixin:
     :param kwargs: the policy's keyword arguments
     """
 
-    critic_kwargs: dict[str, Any]
-    critic_target: ContinuousCritic
-    device: th.device
+    always_ensemble = False
 
     def __init__(
         self, *args: Any, critic_layer_norm: bool = False, n_target_critics: int | None = None, **kwargs: Any
     ) -> None:
-        if critic_layer_norm is not False or n_target_critics is not None:
-            check_rlpd_options(critic_layer_norm, kwargs.get("n_critics", 2), n_target_critics)
-        self.critic_layer_norm = critic_layer_norm
-        self.n_target_critics = n_target_critics
-        super().__init__(*args, **kwargs)
-
-    def make_critic(self, features_extractor: Any = None) -> ContinuousCritic:
-        if not self.critic_layer_norm and self.n_target_critics is None:
-            return super().make_critic(features_extractor)  # type: ignore[misc]
-        critic_kwargs = self._update_features_extractor(self.critic_kwargs, features_extractor)  # type: ignore[attr-defined]
-        return EnsembleCritic(**critic_kwargs, layer_norm=self.critic_layer_norm).to(self.device)
-
-    def _build(self, lr_schedule: Any) -> None:
-        super()._build(lr_schedule)  # type: ignore[misc]
-        if isinstance(self.critic_target, EnsembleCritic):
-            self.critic_target.target_subset = self.n_target_critics
-
-    def _get_constructor_parameters(self) -> dict[str, Any]:
-        data: dict[str, Any] = super()._get_constructor_parameters()  # type: ignore[misc]
-        data.update(critic_layer_norm=self.critic_layer_norm, n_target_critics=self.n_target_critics)
-        return data
+        super().__init__(*args, critic_layer_norm=critic_layer_norm, n_target_critics=n_target_critics, **kwargs)
 
 
 class RLPDTD3Policy(RLPDCriticsMixin, TD3Policy):
@@ -187,15 +189,7 @@ class RLPDTD3Policy(RLPDCriticsMixin, TD3Policy):
     """
 
     def __init__(self, *args: Any, critic_layer_norm: bool = True, n_target_critics: int | None = 2, **kwargs: Any) -> None:
-        check_rlpd_options(critic_layer_norm, kwargs.get("n_critics", 2), n_target_critics)
-        self.critic_layer_norm = critic_layer_norm
-        self.n_target_critics = n_target_critics
-        super().__init__(*args, **kwargs)
-
-    def _get_constructor_parameters(self) -> dict[str, Any]:
-        data = super()._get_constructor_parameters()
-        data.update(critic_layer_norm=self.critic_layer_norm, n_target_critics=self.n_target_critics)
-        return data
+        super().__init__(*args, critic_layer_norm=critic_layer_norm, n_target_critics=n_target_critics, **kwargs)
 
 
 class RLPDSACPolicy(RLPDCriticsMixin, SACPolicy):
@@ -217,13 +211,10 @@ class RLPDSACPolicy(RLPDCriticsMixin, SACPolicy):
         actor_q_mean: bool = True,
         **kwargs: Any,
     ) -> None:
-        check_rlpd_options(critic_layer_norm, kwargs.get("n_critics", 2), n_target_critics)
         if not isinstance(actor_q_mean, bool):
             raise TypeError(f"`actor_q_mean` must be a bool, got {actor_q_mean!r}")
-        self.critic_layer_norm = critic_layer_norm
-        self.n_target_critics = n_target_critics
         self.actor_q_mean = actor_q_mean
-        super().__init__(*args, **kwargs)
+        super().__init__(*args, critic_layer_norm=critic_layer_norm, n_target_critics=n_target_critics, **kwargs)
 
     def _build(self, lr_schedule: Any) -> None:
         super()._build(lr_schedule)
@@ -232,7 +223,5 @@ class RLPDSACPolicy(RLPDCriticsMixin, SACPolicy):
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
-        data.update(
-            critic_layer_norm=self.critic_layer_norm, n_target_critics=self.n_target_critics, actor_q_mean=self.actor_q_mean
-        )
+        data.update(actor_q_mean=self.actor_q_mean)
         return data
