@@ -35,12 +35,14 @@ def write_report(cells: Cells, results: dict[tuple[str, str], list[dict[str, Any
         print(f"Section '{SHIPPED_SECTION}' kept as it is: no results kept here for {len(missing)} of its cells "
               f"({', '.join(missing[:4])}{', ...' if len(missing) > 4 else ''}).")  # fmt: skip
     else:
-        tables = regime_tables(shipped, results, checkpoints, n_seeds, n_held_out, True, list(d3rlpy_peer.ALGOS))
+        tables = regime_tables(
+            shipped, results, checkpoints, n_seeds, n_held_out, against_ddpgfd=True, peer_algos=list(d3rlpy_peer.ALGOS)
+        )
         markdown = f"## Random targets: beyond DDPGfD\n\nCommand: `{command}` {details}\n\n{tables}"
         write_section(SHIPPED_SECTION, markdown, path)
     tuned = {key: runs for key, runs in cells.items() if key[1] in TUNED}
     known = [algo for algo in d3rlpy_peer.ALGOS if algo.endswith("_known")]  # the peer with the same care
-    tables = regime_tables(tuned, results, checkpoints, n_seeds, n_held_out, False, known)
+    tables = regime_tables(tuned, results, checkpoints, n_seeds, n_held_out, against_ddpgfd=False, peer_algos=known)
     intro = (
         "The Q-filter, IBRL, prioritised and RLPD-style entries with "
         f"`{TUNED_FROM}`'s tuned {', '.join(TUNED_KEYS)} (and its demo ratio where the variant has one; RLPD-style "

@@ -38,6 +38,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -45,7 +46,7 @@ import numpy as np
 from ibrl_proposals import proposal_curves
 from report import machine, write_section
 from stats import bootstrap_ci, iqm
-from zoo_runs import Run, checkpoint_success, first_at, run_all
+from zoo_runs import Run, checkpoint_success, first_at, run_all, shipped_settings
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results" / "metaworld"
@@ -102,17 +103,29 @@ def make_envs(task: str, n: int) -> list[Any]:
 
 def shipped_entry(method: str, task: str) -> Any:
     """The YAML entry a method's run of a task runs now (its shipped file's settings of the task's id)."""
-    import yaml
-    from zoo_runs import REPO
+    return shipped_settings(METHODS[method][1], env_id(task))
 
-    return yaml.safe_load((REPO / "hyperparams" / METHODS[method][1]).read_text())[env_id(task)]
+
+def curve_path(method: str, task: str, seed: int) -> Path:
+    """Where a run's curve is kept in git."""
+    return RECORDED / method / task / f"seed{seed}.json"
+
+
+def kept_curves(method: str, task: str, seeds: Iterable[int]) -> dict[int, dict[str, Any]]:
+    """The curves of ``seeds`` kept in git from the method's current YAML entry (missing or stale ones left out)."""
+    entry = shipped_entry(method, task)
+    found = {}
+    for seed in seeds:
+        path = curve_path(method, task, seed)
+        data = json.loads(path.read_text()) if path.exists() else None
+        if data is not None and data.get("entry") == entry:
+            found[seed] = data
+    return found
 
 
 def kept(method: str, task: str, seed: int) -> dict[str, Any] | None:
     """A run's curve kept in git from the method's current YAML entry, or ``None`` (none, or the entry changed since)."""
-    path = RECORDED / method / task / f"seed{seed}.json"
-    data = json.loads(path.read_text()) if path.exists() else None
-    return data if data is not None and data.get("entry") == shipped_entry(method, task) else None
+    return kept_curves(method, task, [seed]).get(seed)
 
 
 def record(run: Run) -> None:
@@ -133,7 +146,7 @@ def record(run: Run) -> None:
         data["entry"] = shipped_entry(method, task)
     if method == "ibrl":
         data.update(proposal_curves(run, RESULTS, envs, SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED)))
-    path = RECORDED / method / task / f"seed{run.seed}.json"
+    path = curve_path(method, task, run.seed)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data))
 
@@ -161,7 +174,6 @@ def measure_experts() -> None:
 def measure_clones() -> None:
     """BC alone from :data:`CLONE_SIZES` scripted episodes of each of IBRL's tasks (kept in git, resumable per cell)."""
     import torch as th
-    import yaml
     from bc_quality import batched_success
     from zoo_runs import REPO
 
@@ -173,7 +185,7 @@ def measure_clones() -> None:
     path = RECORDED / "clones.json"
     rates = json.loads(path.read_text()) if path.exists() else {}
     for task in IBRL_TASKS:
-        ibrl = yaml.safe_load((REPO / "hyperparams" / METHODS["ibrl"][1]).read_text())[env_id(task)]
+        ibrl = shipped_entry("ibrl", task)
         cloning = dict(ibrl["callback"][1]["sb3_demos.IBRLCallback"])
         recipe = {k: v for k, v in cloning.pop("demos").items() if k != "path"}
         for n in CLONE_SIZES:
@@ -216,8 +228,7 @@ def clones_report() -> str:
 
 def load(method: str, task: str, n_seeds: int) -> list[dict[str, Any]]:
     """The kept curves of seeds 1..n_seeds from the method's current YAML entry."""
-    found = [kept(method, task, seed) for seed in range(1, n_seeds + 1)]
-    return [data for data in found if data is not None]
+    return list(kept_curves(method, task, range(1, n_seeds + 1)).values())
 
 
 def experts_report() -> str:
