@@ -93,12 +93,20 @@ def runs(part: str, methods: list[str], n_seeds: int | None = None, only: list[s
     ]
 
 
-def make_envs(task: str, n: int) -> list[Any]:
+def make_envs(task: str, n: int, method: str = "td3") -> list[Any]:
+    """``n`` envs of the task as ``method``'s runs see them: wrapped in its YAML entry's ``env_wrapper``.
+
+    The residual's agent acts through :class:`sb3_demos.ResidualActionWrapper` (its action is a correction to
+    the scripted policy's), so it must be evaluated through it too, as rl_zoo3's eval env and ``enjoy`` do.
+    """
     import gymnasium as gym
+    from rl_zoo3.utils import get_wrapper_class
 
     import sb3_demos_envs  # noqa: F401
 
-    return [gym.make(env_id(task)) for _ in range(n)]
+    wrapper = get_wrapper_class(dict(shipped_entry(method, task)))
+    envs = [gym.make(env_id(task)) for _ in range(n)]
+    return envs if wrapper is None else [wrapper(env) for env in envs]
 
 
 def shipped_entry(method: str, task: str) -> Any:
@@ -140,7 +148,7 @@ def record(run: Run) -> None:
     data = kept(method, task, run.seed)
     if not run.finished(RESULTS) or (data is not None and (method != "ibrl" or "rl_only" in data)):
         return
-    envs = make_envs(task, N_CURVE)
+    envs = make_envs(task, N_CURVE, method)
     if data is None:
         data = checkpoint_success(run, RESULTS, envs, SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED))
         data["entry"] = shipped_entry(method, task)

@@ -355,7 +355,7 @@ def test_metaworld_curves_are_kept_with_their_entry_and_stale_ones_do_not_count(
 
     monkeypatch.setattr(metaworld_demos, "RECORDED", tmp_path / "recorded")
     monkeypatch.setattr(metaworld_demos, "RESULTS", tmp_path / "results")
-    monkeypatch.setattr(metaworld_demos, "make_envs", lambda task, n: [])
+    monkeypatch.setattr(metaworld_demos, "make_envs", lambda task, n, method="td3": [])
     curve = {"timesteps": [2500], "success": [0.5], "final": 0.4}
     monkeypatch.setattr(metaworld_demos, "checkpoint_success", lambda *args: dict(curve))
     run = runs("ibrl", ["td3"], 1, ["assembly-v3"])[0]
@@ -679,3 +679,21 @@ def test_lunar_lander_report(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) ->
     assert "| 1 of 5 |" in dqn and "| 0/1 | 0/1 | 100000 (1/1) |" in dqn
     assert "BC alone (no env step; 20 evaluation episodes per seed, 1 seeds): mean return 200 " in text
     assert "50% of the episodes >= 200" in text
+
+
+def test_metaworld_eval_envs_are_the_methods_own_the_residual_through_its_wrapper() -> None:
+    pytest.importorskip("metaworld")
+    from metaworld_demos import make_envs
+
+    from sb3_demos import ResidualActionWrapper
+    from sb3_demos_envs.metaworld_experts import MetaWorldExpert
+
+    (plain,) = make_envs("assembly-v3", 1, "td3")
+    (residual,) = make_envs("assembly-v3", 1, "residual")
+    assert not isinstance(plain, ResidualActionWrapper) and isinstance(residual, ResidualActionWrapper)
+    # the residual agent's zero action executes the scripted policy's (a plain env would execute zeros)
+    obs, _ = residual.reset(seed=20_000)
+    scripted = MetaWorldExpert("assembly-v3").act(obs)
+    _, _, _, _, info = residual.step(np.zeros(4, dtype=np.float32))
+    assert np.abs(scripted).max() > 0.1
+    np.testing.assert_allclose(info["base_action"], scripted, atol=1e-6)
