@@ -336,7 +336,11 @@ def proposals_report(part: str) -> list[str]:
 
 
 def figure(parts: list[str]) -> bool:
-    """Success against steps for every task with a recorded run (nothing drawn when there is none)."""
+    """Success against steps for every task with a recorded run (nothing drawn when there is none).
+
+    Four panels a row, one colour per method in every panel, the mean over the seeds with their range shaded; the
+    scripted policy's own rate (``experts.json``, 50 placements) dotted, 0.9 dashed; one legend for all panels.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -348,25 +352,33 @@ def figure(parts: list[str]) -> bool:
     tasks = [task for task, results in cells.items() if any(results.values())]
     if not tasks:
         return False
-    fig, axes = plt.subplots(1, len(tasks), figsize=(3.2 * len(tasks) + 1, 3), squeeze=False)
-    for ax, task in zip(axes.flat, tasks, strict=True):
-        for method, (name, _) in METHODS.items():
+    experts_path = RECORDED / "experts.json"
+    experts = json.loads(experts_path.read_text()) if experts_path.exists() else {}
+    n_cols = min(4, len(tasks))
+    n_rows = -(-len(tasks) // n_cols)
+    fig, axes = plt.subplots(n_rows, n_cols, figsize=(3.2 * n_cols + 0.5, 2.6 * n_rows + 0.8), squeeze=False)
+    handles: dict[str, Any] = {}
+    for ax, task in zip(axes.flat, tasks, strict=False):
+        for colour, (method, (name, _)) in enumerate(METHODS.items()):
             results = cells[task][method]
             if results:
-                curves = np.array([r["success"] for r in results])
-                ax.plot(
-                    results[0]["timesteps"],
-                    curves.mean(0),
-                    label=f"{name} ({len(results)} seed{'s' if len(results) > 1 else ''})",
-                )
-                ax.fill_between(results[0]["timesteps"], curves.min(0), curves.max(0), alpha=0.2)
-        ax.set_title(task, fontsize=9)
+                steps, curves = results[0]["timesteps"], np.array([r["success"] for r in results])
+                (handles[name],) = ax.plot(steps, curves.mean(0), color=f"C{colour}")
+                ax.fill_between(steps, curves.min(0), curves.max(0), color=f"C{colour}", alpha=0.2)
+        if task in experts:
+            handles["scripted policy alone"] = ax.axhline(experts[task]["success"], color="black", lw=1, ls=":")
+        n_seeds = [len(results) for results in cells[task].values() if results]
+        seeds = f"{min(n_seeds)}" if min(n_seeds) == max(n_seeds) else f"{min(n_seeds)}-{max(n_seeds)}"
+        ax.set_title(f"{task} ({seeds} seed{'s' if max(n_seeds) > 1 else ''})", fontsize=9)
         ax.set_ylim(-0.02, 1.02)
         ax.axhline(0.9, color="grey", lw=0.5, ls="--")
         ax.set_xlabel("env steps")
-        ax.legend(fontsize=6, loc="upper left")
-    axes.flat[0].set_ylabel(f"held-out success ({N_CURVE} placements)")
-    fig.tight_layout()
+    for ax in axes.flat[len(tasks) :]:
+        ax.set_visible(False)
+    for row in axes:
+        row[0].set_ylabel(f"held-out success\n({N_CURVE} placements)")
+    fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=3, fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.5 / (2.6 * n_rows + 0.8), 1, 1))
     FIGURE.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(FIGURE, dpi=90)
     plt.close(fig)

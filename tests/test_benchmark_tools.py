@@ -697,3 +697,23 @@ def test_metaworld_eval_envs_are_the_methods_own_the_residual_through_its_wrappe
     _, _, _, _, info = residual.step(np.zeros(4, dtype=np.float32))
     assert np.abs(scripted).max() > 0.1
     np.testing.assert_allclose(info["base_action"], scripted, atol=1e-6)
+
+
+def test_metaworld_figure_draws_the_kept_curves_and_nothing_without_them(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import metaworld_demos
+    from metaworld_demos import curve_path, figure, shipped_entry
+
+    monkeypatch.setattr(metaworld_demos, "RECORDED", tmp_path / "recorded")
+    monkeypatch.setattr(metaworld_demos, "FIGURE", tmp_path / "metaworld.png")
+    assert figure(["ibrl"]) is False and not (tmp_path / "metaworld.png").exists()
+    (tmp_path / "recorded").mkdir()
+    (tmp_path / "recorded" / "experts.json").write_text(json.dumps({"assembly-v3": {"success": 1.0, "seconds": 1.0}}))
+    for method, seed in [("td3", 1), ("ibrl", 1), ("ibrl", 2)]:
+        path = curve_path(method, "assembly-v3", seed)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        curve = {"timesteps": [2500, 5000], "success": [0.0, 0.5 * seed], "final": 0.1}
+        path.write_text(json.dumps({**curve, "entry": shipped_entry(method, "assembly-v3")}))
+    assert figure(["ibrl"]) is True
+    assert (tmp_path / "metaworld.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
