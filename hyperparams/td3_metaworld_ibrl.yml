@@ -4,7 +4,10 @@
 # the RL actor; acting and the TD target take the proposal the critics value more. The cloning
 # uses every demonstration (no validation split: 3 episodes) for 1000 epochs (one batch each).
 # The IL policy also acts for the warm-up, the 5000 steps before learning_starts (warmup: il,
-# deterministic, no noise: IBRL's 50 warm-up episodes; vanilla acts at random there). The critics
+# deterministic, no noise: IBRL's 50 warm-up episodes; vanilla acts at random there). From then on
+# the exploration noise goes on the RL actor's proposal before the selection, so an IL action that
+# wins is executed as it is (il_noise: false, IBRL's own acting; the 3-demonstration clone falls from
+# 0.55 to 0.05 success with noise std 0.1 on its actions). The critics
 # have LayerNorm, as IBRL's Meta-World critics do (IBRLTD3Policy's critic_layer_norm). Departure
 # from IBRL: the 3 demonstrations are a quarter of every batch (the demo buffer of
 # td3_metaworld_demos.yml), where IBRL preloads them into its replay at their natural share.
@@ -43,6 +46,7 @@ MetaWorld-assembly-v3:
         validation_fraction: 0.0
         progress_bar: false
         warmup: il
+        il_noise: false
 
 MetaWorld-box-close-v3:
   n_timesteps: 40000
@@ -78,6 +82,7 @@ MetaWorld-box-close-v3:
         validation_fraction: 0.0
         progress_bar: false
         warmup: il
+        il_noise: false
 
 MetaWorld-coffee-push-v3:
   n_timesteps: 40000
@@ -113,6 +118,7 @@ MetaWorld-coffee-push-v3:
         validation_fraction: 0.0
         progress_bar: false
         warmup: il
+        il_noise: false
 
 MetaWorld-stick-pull-v3:
   n_timesteps: 40000
@@ -148,6 +154,7 @@ MetaWorld-stick-pull-v3:
         validation_fraction: 0.0
         progress_bar: false
         warmup: il
+        il_noise: false
 
 MetaWorld-reach-v3:
   n_timesteps: 50000
@@ -183,6 +190,7 @@ MetaWorld-reach-v3:
         validation_fraction: 0.0
         progress_bar: false
         warmup: il
+        il_noise: false
 
 MetaWorld-push-v3:
   n_timesteps: 50000
@@ -218,6 +226,7 @@ MetaWorld-push-v3:
         validation_fraction: 0.0
         progress_bar: false
         warmup: il
+        il_noise: false
 
 MetaWorld-pick-place-v3:
   n_timesteps: 50000
@@ -253,6 +262,7 @@ MetaWorld-pick-place-v3:
         validation_fraction: 0.0
         progress_bar: false
         warmup: il
+        il_noise: false
 
 MetaWorld-door-open-v3:
   n_timesteps: 50000
@@ -288,6 +298,7 @@ MetaWorld-door-open-v3:
         validation_fraction: 0.0
         progress_bar: false
         warmup: il
+        il_noise: false
 
 MetaWorld-drawer-open-v3:
   n_timesteps: 50000
@@ -323,6 +334,7 @@ MetaWorld-drawer-open-v3:
         validation_fraction: 0.0
         progress_bar: false
         warmup: il
+        il_noise: false
 
 MetaWorld-hammer-v3:
   n_timesteps: 50000
@@ -358,6 +370,7 @@ MetaWorld-hammer-v3:
         validation_fraction: 0.0
         progress_bar: false
         warmup: il
+        il_noise: false
 
 MetaWorld-peg-insert-side-v3:
   n_timesteps: 50000
@@ -393,6 +406,7 @@ MetaWorld-peg-insert-side-v3:
         validation_fraction: 0.0
         progress_bar: false
         warmup: il
+        il_noise: false
 
 MetaWorld-disassemble-v3:
   n_timesteps: 50000
@@ -428,3 +442,4 @@ MetaWorld-disassemble-v3:
         validation_fraction: 0.0
         progress_bar: false
         warmup: il
+        il_noise: false

@@ -45,7 +45,7 @@ _PUBLIC = {
     "DemoReplayBuffer": "sb3_demos.buffers.demo_buffer",
     "EnsembleCritic": "sb3_demos.policies.critics",
     "IBRLCallback": "sb3_demos.methods.ibrl",
-    "IBRLTD3Policy": "sb3_demos.methods.ibrl",
+    "IBRLTD3Policy": "sb3_demos.policies.ibrl",
     "ModelExpert": "sb3_demos.data.experts",
     "NoiseBaseActorCriticPolicy": "sb3_demos.policies.noise_base",
     "PreheatCallback": "sb3_demos.methods.preheat",
@@ -205,7 +205,8 @@ if TYPE_CHECKING:  # the names as type checkers and IDEs see them
     from sb3_demos.data.experts import ModelExpert, load_expert
     from sb3_demos.buffers.her_buffer import DemoHerReplayBuffer
     from sb3_demos.methods.dagger import DaggerResult, dagger
-    from sb3_demos.methods.ibrl import IBRLCallback, IBRLTD3Policy
+    from sb3_demos.methods.ibrl import IBRLCallback
+    from sb3_demos.policies.ibrl import IBRLTD3Policy
     from sb3_demos.methods.learning_rates import ActorLearningRateCallback
     from sb3_demos.policies.critics import EnsembleCritic, RLPDSACPolicy, RLPDTD3Policy
     from sb3_demos.policies.noise_base import NoiseBaseActorCriticPolicy

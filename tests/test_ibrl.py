@@ -144,6 +144,33 @@ def test_il_warmup_acts_with_the_il_policy_until_learning_starts(demos: DemoData
         IBRLCallback(demos=demos, warmup="bc")
 
 
+def test_il_noise_false_explores_with_the_rl_proposal_and_executes_a_winning_il_action_as_it_is(
+    demos: DemoDataset,
+) -> None:
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    def run(il_noise: bool) -> tuple[TD3, np.ndarray, np.ndarray, np.ndarray]:
+        # gradient_steps=0: nothing trains, so the stored actions can be checked against the fixed networks afterwards
+        noise = NormalActionNoise(np.zeros(3), 0.1 * np.ones(3))
+        model = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=0, learning_starts=20, gradient_steps=0, action_noise=noise)
+        model.learn(220, callback=IBRLCallback(demos=demos, n_epochs=20, il_noise=il_noise, verbose=0))
+        assert type(model) is TD3  # the acting class is gone after training
+        obs = th.as_tensor(model.replay_buffer.observations[20:220, 0])
+        with th.no_grad():
+            il, rl = model.policy.il_actor(obs).numpy(), model.policy.actor(obs).numpy()
+        return model, model.replay_buffer.actions[20:220, 0], il, rl
+
+    _, actions, il, rl = run(il_noise=False)
+    il_won = np.all(np.abs(actions - il) < 1e-6, axis=1)
+    assert 10 < il_won.sum() < 190  # both proposals win some states
+    assert not np.any(np.all(np.abs(actions[~il_won] - rl[~il_won]) < 1e-6, axis=1))  # the RL proposal has its noise
+    # the default (SB3's place): the noise is on the chosen action, so no stored action is the IL policy's own
+    _, actions, il, _ = run(il_noise=True)
+    assert not np.any(np.all(np.abs(actions - il) < 1e-6, axis=1))
+    with pytest.raises(TypeError, match="il_noise must be a bool, got 'no'"):
+        IBRLCallback(demos=demos, il_noise="no")  # type: ignore[arg-type]
+
+
 def test_logged_fractions(demos: DemoDataset) -> None:
     model = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=0, learning_starts=10, policy_kwargs={"net_arch": [32]})
     callback = IBRLCallback(demos=demos, n_epochs=5, verbose=0)

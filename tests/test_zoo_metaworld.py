@@ -41,7 +41,9 @@ def test_ibrl_yaml_collects_3_scripted_demos_trains_and_enjoys(repo: Path, tmp_p
     np.testing.assert_allclose(buffer.actions[:100, 0], il, rtol=0, atol=1e-6)  # warmup: il, up to learning_starts
     with th.no_grad():
         il_later = model.policy.il_actor(th.as_tensor(buffer.observations[100:300, 0])).numpy()
-    assert not np.allclose(buffer.actions[100:300, 0], il_later)  # then TD3's own acting, with its noise
+    executed_as_is = np.all(np.abs(buffer.actions[100:300, 0] - il_later) < 1e-6, axis=1)
+    # then IBRL's acting (il_noise: false): a winning IL action as it is, the RL actor's proposal with its noise
+    assert 0 < executed_as_is.sum() < 200
     (tmp_path / "demos" / f"{ENV_ID}_metaworld_3.npz").unlink()  # the IL policy is saved with the model
     result = run(
         ["-m", "rl_zoo3.enjoy", "--algo", "td3", "--env", ENV_ID, "--gym-packages", "sb3_demos_envs",

@@ -1,0 +1,223 @@
+"""IBRL's policy (Hu et al., 2024, "Imitation Bootstrapped Reinforcement Learning"): an IL policy beside TD3's actor.
+
+A frozen policy cloned from the demonstrations (the *IL policy*) proposes an action beside the
+RL actor. Acting and the TD target both take, per state, the proposal the critic values more
+(the minimum over the critics, as TD3's target does):
+
+* acting: ``a = argmax_{a in {pi(s), mu_IL(s)}} min_i Q_i(s, a)`` with the online critics (also when
+  evaluating, as IBRL does); SB3 then adds its exploration noise to the chosen action, unless
+  :class:`~sb3_demos.methods.ibrl.IBRLCallback` acts as the reference does (``il_noise=False``);
+* target: ``a' = argmax_{a in {pi'(s'), mu_IL(s')}} min_i Q'_i(s', a)`` with the target actor and
+  critics; SB3 then adds its target-policy smoothing noise to the chosen action.
+
+The RL actor trains as usual (``-Q(s, pi(s))``), so IBRL's policy is TD3's ``train`` unchanged: the
+selection lives in the policy (``_predict``) and in the target actor's ``forward``
+(:class:`IBRLTargetActor`, an ``Actor`` whose parameters, state-dict keys and Polyak update are
+the plain target actor's). Differences from the reference implementation: acting selects with
+the online critics (the reference's with the target critics), the smoothing noise is added after
+the selection (to the IL action too, when it wins), so is the exploration noise unless
+``IBRLCallback(il_noise=False)`` (then, as in the reference, it goes on the RL proposal before the
+selection and a winning IL action is executed as it is), and the selection is hard (no
+soft/Boltzmann variant). The IL policy is made by :class:`~sb3_demos.methods.ibrl.IBRLCallback`.
+
+Observation normalisation: the IL policy always sees observations normalised exactly as it was
+trained on them. With ``VecNormalize(norm_obs=True)`` the RL networks get observations normalised
+with the *running* statistics, which keep moving; the policy keeps two sets of statistics in its
+state dict (so a saved model carries them): the IL policy's own, frozen when it is made (the
+training env's right after the cloning, or the ``vecnormalize.pkl`` of an ``il_policy`` model;
+none if that model had none), and the current ones, which the callback copies from the
+training env after every step. The IL policy's input is the observation mapped back to raw
+units with the current statistics and normalised with its own (unchanged when both are the
+same). Exact except where ``VecNormalize`` clipped an observation at ``clip_obs`` (raw units
+beyond that are unknown).
+
+In a YAML: ``policy: "sb3_demos.IBRLTD3Policy"`` and the callback (see ``hyperparams/td3_ibrl.yml``).
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+from typing import Any, cast
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.type_aliases import PyTorchObs
+from stable_baselines3.common.vec_env import VecNormalize
+from stable_baselines3.td3.policies import Actor, TD3Policy
+
+from sb3_demos.policies.critics import OptionalRLPDCriticsMixin
+
+
+def choose(critic: Any, observations: th.Tensor, rl_actions: th.Tensor, il_actions: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
+    """Per state, the action of the two with the higher ``min_i Q_i(s, a)``; ties go to the RL actor.
+
+    :param critic: a ``ContinuousCritic`` (returns one Q-value tensor per critic)
+    :param observations: a batch of (preprocessed) observations, a tensor
+    :param rl_actions: the RL actor's actions, in [-1, 1]
+    :param il_actions: the IL policy's actions, in [-1, 1]
+    :return: the chosen actions, and a bool tensor (one per state) that is ``True`` where the IL action won
+    """
+    n_states = rl_actions.shape[0]
+    with th.no_grad():  # one call: a target ensemble's random subset (n_target_critics) is the same for both proposals
+        both = th.cat(critic(th.cat([observations, observations]), th.cat([rl_actions, il_actions])), dim=1)
+        q_min = both.min(dim=1).values
+    il_wins = q_min[n_states:] > q_min[:n_states]
+    return th.where(il_wins[:, None], il_actions, rl_actions), il_wins
+
+
+class IBRLTargetActor(Actor):
+    """TD3's target actor with IBRL's selection in ``forward`` (see the module docstring).
+
+    Its parameters and state-dict keys are an ``Actor``'s, so SB3's Polyak update and
+    ``load_state_dict(actor.state_dict())`` work unchanged; the policy is held by a weak reference,
+    outside the module tree.
+    """
+
+    def attach(self, policy: IBRLTD3Policy) -> None:
+        """Select against ``policy``'s IL policy and target critics from now on.
+
+        :param policy: the owning policy
+        """
+        object.__setattr__(self, "_policy", weakref.ref(policy))
+
+    def forward(self, obs: th.Tensor) -> th.Tensor:
+        actions = super().forward(obs)
+        reference = getattr(self, "_policy", None)
+        policy = reference() if reference is not None else None
+        if policy is None or not bool(policy.il_ready):
+            return actions
+        chosen, il_wins = choose(policy.critic_target, obs, actions, policy.il_actions(obs))
+        policy.count("target", il_wins)
+        return chosen
+
+
+class IBRLTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
+    """TD3/DDPG policy with IBRL's IL policy beside the actor (see the module docstring).
+
+    Until the IL policy is set (``il_ready``, by :class:`IBRLCallback` or :meth:`set_il_actor`) it
+    is exactly ``TD3Policy`` (with the default critics). The critics can be RLPD's
+    (:class:`~sb3_demos.policies.critics.OptionalRLPDCriticsMixin`), as in IBRL's own networks:
+    LayerNorm in its Meta-World critics, an ensemble with a random pair in the target in its
+    state-based ones; the target's selection compares both proposals on the same random subset.
+
+    :param critic_layer_norm: LayerNorm after every hidden layer of the Q-networks
+    :param n_target_critics: size of the random subset of target critics the TD target (and the
+        target's selection) takes the minimum over; ``None``: all of them, TD3's rule
+    :param args: ``TD3Policy``'s arguments (``net_arch``, ``n_critics``, ...)
+    :param kwargs: ``TD3Policy``'s keyword arguments
+    """
+
+    actor_target: IBRLTargetActor
+    il_ready: th.Tensor
+    obs_stats: th.Tensor
+    il_obs_stats: th.Tensor
+    obs_norm: th.Tensor
+    il_obs_norm: th.Tensor
+
+    #: normalisation buffers (``[mean, var]``, ``[epsilon, clip_obs]``) absent from models saved by sb3-demos 0.1.0
+    NORMALISATION_KEYS = ("obs_stats", "il_obs_stats", "obs_norm", "il_obs_norm")
+
+    def _build(self, lr_schedule: Any) -> None:
+        super()._build(lr_schedule)
+        shared = self.actor_target.features_extractor  # the critic target's too if share_features_extractor
+        target = IBRLTargetActor(**self._update_features_extractor(self.actor_kwargs, shared)).to(self.device)
+        target.load_state_dict(self.actor_target.state_dict())
+        target.set_training_mode(False)
+        target.attach(self)
+        self.actor_target = target
+        self.il_actor = self.make_actor(features_extractor=None)
+        self.il_actor.requires_grad_(False)
+        self.il_actor.set_training_mode(False)
+        self.register_buffer("il_ready", th.zeros((), dtype=th.bool))
+        for name, value in self._identity_normalisation().items():
+            self.register_buffer(name, value.to(self.device))
+        self.ibrl_counts: dict[str, list[int]] = {"act": [0, 0], "target": [0, 0]}
+
+    def _identity_normalisation(self) -> dict[str, th.Tensor]:
+        """No normalisation: mean 0, var 1, epsilon 0 and clip inf (``[epsilon, clip] = [0, inf]``, ``obs_norm[1] = inf``)."""
+        shape = self.observation_space.shape or ()
+        stats = th.stack([th.zeros(shape), th.ones(shape)])
+        identity = th.tensor([0.0, math.inf])
+        return {"obs_stats": stats, "il_obs_stats": stats.clone(), "obs_norm": identity, "il_obs_norm": identity.clone()}
+
+    def load_state_dict(self, state_dict: Any, strict: bool = True, assign: bool = False) -> Any:
+        missing = {key: value for key, value in self._identity_normalisation().items() if key not in state_dict}
+        return super().load_state_dict({**state_dict, **missing}, strict=strict, assign=assign)
+
+    def set_observation_statistics(self, vec_normalize: VecNormalize | None, il: bool = False) -> None:
+        """Copy a ``VecNormalize``'s observation statistics into the current (or, ``il=True``, the IL policy's) set.
+
+        :param vec_normalize: the statistics' env; ``None`` or ``norm_obs=False``: no normalisation
+        :param il: set the IL policy's frozen statistics instead of the current ones
+        """
+        prefix = "il_obs" if il else "obs"
+        stats, norm = getattr(self, f"{prefix}_stats"), getattr(self, f"{prefix}_norm")
+        if vec_normalize is None or not vec_normalize.norm_obs:
+            identity = self._identity_normalisation()
+            stats.copy_(identity["obs_stats"])
+            norm.copy_(identity["obs_norm"])
+            return
+        rms = vec_normalize.obs_rms
+        if isinstance(rms, dict):
+            raise TypeError("IBRLTD3Policy supports Box observations; VecNormalize holds Dict statistics")
+        stats.copy_(th.as_tensor(np.stack([rms.mean, rms.var]), dtype=stats.dtype))
+        norm.copy_(th.tensor([vec_normalize.epsilon, vec_normalize.clip_obs], dtype=norm.dtype))
+
+    def il_observations(self, obs: th.Tensor) -> th.Tensor:
+        """Observations as the policy gets them, normalised as the IL policy was trained (see the module docstring).
+
+        :param obs: a batch, normalised with the current statistics (if any)
+        :return: the batch, normalised with the IL policy's statistics (if any)
+        """
+        if th.equal(self.obs_stats, self.il_obs_stats) and th.equal(self.obs_norm, self.il_obs_norm):
+            return obs
+        raw = obs
+        if math.isfinite(float(self.obs_norm[1])):
+            raw = obs * th.sqrt(self.obs_stats[1] + self.obs_norm[0]) + self.obs_stats[0]
+        if not math.isfinite(float(self.il_obs_norm[1])):
+            return raw
+        clip = float(self.il_obs_norm[1])
+        return th.clamp((raw - self.il_obs_stats[0]) / th.sqrt(self.il_obs_stats[1] + self.il_obs_norm[0]), -clip, clip)
+
+    def il_actions(self, obs: th.Tensor) -> th.Tensor:
+        """The IL policy's actions for a batch the policy was given.
+
+        :param obs: observations as the RL actor sees them
+        :return: actions in [-1, 1]
+        """
+        return self.il_actor(self.il_observations(obs))
+
+    def set_il_actor(self, state_dict: dict[str, th.Tensor]) -> None:
+        """Install the IL policy's weights (an ``Actor`` state dict of this policy's architecture) and switch IBRL on.
+
+        :param state_dict: the weights
+        """
+        try:
+            self.il_actor.load_state_dict(state_dict)
+        except RuntimeError as error:
+            raise ValueError(f"the IL policy's weights do not fit this policy's actor: {error}") from error
+        self.il_ready.fill_(True)
+
+    def count(self, kind: str, il_wins: th.Tensor) -> None:
+        """Add a batch of selections to the ``act`` or ``target`` tally (read and reset by :class:`IBRLCallback`).
+
+        :param kind: ``"act"`` or ``"target"``
+        :param il_wins: one bool per state
+        """
+        tally = self.ibrl_counts[kind]
+        tally[0] += int(il_wins.sum())
+        tally[1] += il_wins.numel()
+
+    def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
+        actions = self.actor(observation)
+        if not bool(self.il_ready):
+            return actions
+        obs = cast(th.Tensor, observation)  # Box observations (see set_observation_statistics)
+        chosen, il_wins = choose(self.critic, obs, actions, self.il_actions(obs))
+        self.count("act", il_wins)
+        return chosen
+
+    def set_training_mode(self, mode: bool) -> None:
+        super().set_training_mode(mode)
+        self.il_actor.set_training_mode(False)  # frozen: always in eval mode
