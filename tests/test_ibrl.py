@@ -149,7 +149,7 @@ def test_il_noise_false_explores_with_the_rl_proposal_and_executes_a_winning_il_
 ) -> None:
     from stable_baselines3.common.noise import NormalActionNoise
 
-    def run(il_noise: bool) -> tuple[TD3, np.ndarray, np.ndarray, np.ndarray]:
+    def run(il_noise: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         # gradient_steps=0: nothing trains, so the stored actions can be checked against the fixed networks afterwards
         noise = NormalActionNoise(np.zeros(3), 0.1 * np.ones(3))
         model = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=0, learning_starts=20, gradient_steps=0, action_noise=noise)
@@ -158,14 +158,14 @@ def test_il_noise_false_explores_with_the_rl_proposal_and_executes_a_winning_il_
         obs = th.as_tensor(model.replay_buffer.observations[20:220, 0])
         with th.no_grad():
             il, rl = model.policy.il_actor(obs).numpy(), model.policy.actor(obs).numpy()
-        return model, model.replay_buffer.actions[20:220, 0], il, rl
+        return model.replay_buffer.actions[20:220, 0], il, rl
 
-    _, actions, il, rl = run(il_noise=False)
+    actions, il, rl = run(il_noise=False)
     il_won = np.all(np.abs(actions - il) < 1e-6, axis=1)
     assert 10 < il_won.sum() < 190  # both proposals win some states
     assert not np.any(np.all(np.abs(actions[~il_won] - rl[~il_won]) < 1e-6, axis=1))  # the RL proposal has its noise
     # the default (SB3's place): the noise is on the chosen action, so no stored action is the IL policy's own
-    _, actions, il, _ = run(il_noise=True)
+    actions, il, _ = run(il_noise=True)
     assert not np.any(np.all(np.abs(actions - il) < 1e-6, axis=1))
     with pytest.raises(TypeError, match="il_noise must be a bool, got 'no'"):
         IBRLCallback(demos=demos, il_noise="no")  # type: ignore[arg-type]

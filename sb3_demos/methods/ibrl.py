@@ -147,11 +147,6 @@ class IBRLCallback(BaseCallback):
             self._algorithm_class = type(model)
             model.__class__ = ibrl_acting_class(type(model), il_warmup, self.il_noise)
 
-    def _end_warmup(self) -> None:
-        """Give the model its own class back (its warm-up actions were the IL policy's), unless it still acts as IBRL's."""
-        if self._algorithm_class is not None and self.il_noise:
-            self._end_ibrl_acting()
-
     def _end_ibrl_acting(self) -> None:
         """Give the model its own class back."""
         if self._algorithm_class is not None:
@@ -220,8 +215,9 @@ class IBRLCallback(BaseCallback):
 
     def _on_step(self) -> bool:
         self._sync_moving_statistics()  # the running statistics moved with this step's observations
-        if self._algorithm_class is not None and self.model.num_timesteps >= cast(Any, self.model).learning_starts:
-            self._end_warmup()
+        warmed_up = self.model.num_timesteps >= cast(Any, self.model).learning_starts
+        if self.il_noise and self._algorithm_class is not None and warmed_up:
+            self._end_ibrl_acting()  # the warm-up is over and SB3's acting is the rest (with il_noise=False: IBRL's)
         return True
 
     def _on_training_end(self) -> None:
