@@ -136,6 +136,25 @@ def kept(method: str, task: str, seed: int) -> dict[str, Any] | None:
     return kept_curves(method, task, [seed]).get(seed)
 
 
+def complete(data: dict[str, Any] | None, method: str) -> bool:
+    """Whether a kept curve needs nothing more: an IBRL curve also holds its proposals' (``rl_only``)."""
+    return data is not None and (method != "ibrl" or "rl_only" in data)
+
+
+def to_run(chosen: list[Run]) -> list[Run]:
+    """The runs of ``chosen`` whose complete curve is not kept in git from the current YAML entry.
+
+    The run folders under ``RESULTS`` are ignored by git, so a fresh clone has none: without this it would run the
+    kept runs again.
+    """
+    left = []
+    for run in chosen:
+        method, task = run.label.split("-", 1)
+        if not complete(kept(method, task, run.seed), method):
+            left.append(run)
+    return left
+
+
 def record(run: Run) -> None:
     """Evaluate a finished run's checkpoints and final model on held-out placements; keep the curve in git.
 
@@ -146,7 +165,7 @@ def record(run: Run) -> None:
     """
     method, task = run.label.split("-", 1)
     data = kept(method, task, run.seed)
-    if not run.finished(RESULTS) or (data is not None and (method != "ibrl" or "rl_only" in data)):
+    if not run.finished(RESULTS) or complete(data, method):
         return
     envs = make_envs(task, N_CURVE, method)
     if data is None:
@@ -403,7 +422,7 @@ def main() -> None:
         if "clone" in args.part:
             measure_clones()
         for part in grid:
-            chosen = runs(part, args.methods, args.seeds, args.tasks)
+            chosen = to_run(runs(part, args.methods, args.seeds, args.tasks))
             print(run_all(chosen, RESULTS, -1, n_jobs=args.n_jobs, after=record))
             for run in chosen:  # IBRL curves recorded before their proposals were measured
                 if run.finished(RESULTS):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import sys
 from pathlib import Path
 
@@ -351,25 +352,35 @@ def test_metaworld_curves_are_kept_with_their_entry_and_stale_ones_do_not_count(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     import metaworld_demos
-    from metaworld_demos import kept, load, record, runs, shipped_entry
+    from metaworld_demos import kept, load, record, runs, shipped_entry, to_run
 
     monkeypatch.setattr(metaworld_demos, "RECORDED", tmp_path / "recorded")
     monkeypatch.setattr(metaworld_demos, "RESULTS", tmp_path / "results")
     monkeypatch.setattr(metaworld_demos, "make_envs", lambda task, n, method="td3": [])
     curve = {"timesteps": [2500], "success": [0.5], "final": 0.4}
     monkeypatch.setattr(metaworld_demos, "checkpoint_success", lambda *args: dict(curve))
-    run = runs("ibrl", ["td3"], 1, ["assembly-v3"])[0]
+    run, ibrl_run = runs("ibrl", ["td3", "ibrl"], 1, ["assembly-v3"])
     record(run)  # not finished: nothing kept
     assert kept("td3", "assembly-v3", 1) is None and load("td3", "assembly-v3", 5) == []
+    assert to_run([run, ibrl_run]) == [run, ibrl_run]
     run.run_dir(tmp_path / "results").mkdir(parents=True)
     (run.run_dir(tmp_path / "results") / f"{run.env_id}.zip").write_bytes(b"")  # finished (no conf.yml: counts)
     record(run)
     entry = shipped_entry("td3", "assembly-v3")
     assert entry["policy_delay"] == 1 and kept("td3", "assembly-v3", 1) == {**curve, "entry": entry}
     assert load("td3", "assembly-v3", 5) == [{**curve, "entry": entry}]
+    shutil.rmtree(tmp_path / "results")  # a fresh clone: the kept curve alone says the run is done
+    assert to_run([run, ibrl_run]) == [ibrl_run]
+    ibrl_path = tmp_path / "recorded" / "ibrl" / "assembly-v3" / "seed1.json"
+    ibrl_path.parent.mkdir(parents=True)
+    ibrl_path.write_text(json.dumps({**curve, "entry": shipped_entry("ibrl", "assembly-v3")}))
+    assert to_run([run, ibrl_run]) == [ibrl_run]  # an IBRL curve without its proposals' is not complete
+    ibrl_path.write_text(json.dumps({**curve, "rl_only": [0.0], "entry": shipped_entry("ibrl", "assembly-v3")}))
+    assert to_run([run, ibrl_run]) == []
     path = tmp_path / "recorded" / "td3" / "assembly-v3" / "seed1.json"
     path.write_text(json.dumps({**curve, "entry": {**entry, "learning_rate": 3e-4}}))  # kept from other settings
     assert kept("td3", "assembly-v3", 1) is None and load("td3", "assembly-v3", 5) == []
+    assert to_run([run, ibrl_run]) == [run]
     path.write_text(json.dumps(curve))  # kept before entries were: stale too
     assert kept("td3", "assembly-v3", 1) is None
 
