@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -28,9 +29,9 @@ def demos() -> DemoDataset:
     return collect_demos(ENV_ID, n_episodes=5, noise_std=0.1, progress_bar=False, verbose=0)
 
 
-def linear_model(seed: int = 0) -> TD3:
+def linear_model(seed: int = 0, **policy_kwargs: Any) -> TD3:
     """Actor ``tanh(W o + b)``, two critics ``Q_i = v_i . o + w_i . a`` (no hidden layers): easy to compute by hand."""
-    return TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=seed, policy_kwargs={"net_arch": {"pi": [], "qf": []}})
+    return TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=seed, policy_kwargs={"net_arch": {"pi": [], "qf": []}, **policy_kwargs})
 
 
 def numpy_selection(obs: np.ndarray, actor: th.nn.Module, il_actor: th.nn.Module, critic: th.nn.Module) -> np.ndarray:
@@ -81,6 +82,58 @@ def test_selection_matches_a_hand_computation(demos: DemoDataset) -> None:
         name for name, _ in policy.actor.named_parameters()
     ]
     policy.actor_target.load_state_dict(policy.actor.state_dict())
+
+
+def test_the_reference_options_act_with_the_target_critics_and_smooth_only_the_rl_target_proposal(
+    demos: DemoDataset, tmp_path: Path
+) -> None:
+    model = linear_model(act_with_target_critics=True, target_proposal_noise=0.3, target_proposal_noise_clip=0.2)
+    policy = model.policy
+    generator = th.Generator().manual_seed(1)
+    policy.set_il_actor({key: th.randn(value.shape, generator=generator) for key, value in policy.actor.state_dict().items()})
+    with th.no_grad():  # target critics unlike the online ones, so the two selections differ
+        for parameter in policy.critic_target.parameters():
+            parameter.copy_(th.randn(parameter.shape, generator=generator))
+    obs = demos.observations[:64]
+    tensor = th.as_tensor(obs)
+    with th.no_grad():
+        chosen = policy._predict(tensor).numpy()
+    np.testing.assert_allclose(chosen, numpy_selection(obs, policy.actor, policy.il_actor, policy.critic_target), atol=1e-6)
+    online = numpy_selection(obs, policy.actor, policy.il_actor, policy.critic)
+    assert not np.allclose(chosen, online, atol=1e-6)  # the online critics would have chosen otherwise somewhere
+    # the target: clipped noise on the target actor's proposal, then the selection; a winning IL action is as it is
+    with th.no_grad():
+        plain = policy.actor_target.mu(tensor)
+        th.manual_seed(5)
+        target = policy.actor_target(tensor).numpy()
+        th.manual_seed(5)
+        noisy = (plain + (th.randn(plain.shape) * 0.3).clamp(-0.2, 0.2)).clamp(-1, 1).numpy()
+        il = policy.il_actor(tensor).numpy()
+    q_min = [
+        np.min([q.detach().numpy() for q in policy.critic_target(tensor, th.as_tensor(a))], axis=0)[:, 0] for a in (noisy, il)
+    ]
+    expected = np.where((q_min[1] > q_min[0])[:, None], il, noisy)
+    np.testing.assert_allclose(target, expected, atol=1e-6)
+    il_won = np.all(target == il, axis=1)
+    assert 0 < il_won.sum() < len(obs)
+    assert np.all(np.abs(target[~il_won] - plain.numpy()[~il_won]) <= 0.2 + 1e-6)
+    assert not np.allclose(target[~il_won], plain.numpy()[~il_won])
+    # saved with the model
+    model.save(tmp_path / "reference.zip")
+    loaded = TD3.load(tmp_path / "reference.zip").policy
+    assert (loaded.act_with_target_critics, loaded.target_proposal_noise, loaded.target_proposal_noise_clip) == (
+        True,
+        0.3,
+        0.2,
+    )
+    default = linear_model().policy  # the defaults keep SB3's places
+    assert (default.act_with_target_critics, default.target_proposal_noise) == (False, 0.0)
+    with pytest.raises(TypeError, match="act_with_target_critics must be a bool, got 'yes'"):
+        linear_model(act_with_target_critics="yes")
+    with pytest.raises(ValueError, match=r"target_proposal_noise must be a finite number >= 0, got -0\.1"):
+        linear_model(target_proposal_noise=-0.1)
+    with pytest.raises(ValueError, match="target_proposal_noise_clip must be a finite number >= 0, got nan"):
+        linear_model(target_proposal_noise_clip=float("nan"))
 
 
 def test_callback_clones_the_il_policy_and_restores_the_rl_actor(demos: DemoDataset, tmp_path: Path) -> None:

@@ -80,7 +80,7 @@ def ibrl_acting_class(algorithm_class: type[OffPolicyAlgorithm], il_warmup: bool
             if action_noise is not None:
                 rl_actions = np.clip(rl_actions + action_noise(), -1, 1)
             proposal = th.as_tensor(rl_actions.reshape(il_actions.shape), dtype=il_actions.dtype, device=il_actions.device)
-            chosen, il_wins = choose(policy.critic, obs, proposal, il_actions)
+            chosen, il_wins = choose(policy.acting_critic, obs, proposal, il_actions)
         policy.count("act", il_wins)
         scaled = chosen.cpu().numpy().reshape(shape)
         return policy.unscale_action(scaled), scaled

@@ -4,21 +4,26 @@ A frozen policy cloned from the demonstrations (the *IL policy*) proposes an act
 RL actor. Acting and the TD target both take, per state, the proposal the critic values more
 (the minimum over the critics, as TD3's target does):
 
-* acting: ``a = argmax_{a in {pi(s), mu_IL(s)}} min_i Q_i(s, a)`` with the online critics (also when
-  evaluating, as IBRL does); SB3 then adds its exploration noise to the chosen action, unless
+* acting: ``a = argmax_{a in {pi(s), mu_IL(s)}} min_i Q_i(s, a)`` with the online critics (the
+  target ones with ``act_with_target_critics=True``, as the reference does; also when evaluating, as
+  IBRL does); SB3 then adds its exploration noise to the chosen action, unless
   :class:`~sb3_demos.methods.ibrl.IBRLCallback` acts as the reference does (``il_noise=False``);
 * target: ``a' = argmax_{a in {pi'(s'), mu_IL(s')}} min_i Q'_i(s', a)`` with the target actor and
-  critics; SB3 then adds its target-policy smoothing noise to the chosen action.
+  critics; SB3 then adds its target-policy smoothing noise to the chosen action (with
+  ``target_proposal_noise`` and TD3's ``target_policy_noise: 0`` the noise goes on ``pi'(s')``
+  before the selection instead, as in the reference).
 
 The RL actor trains as usual (``-Q(s, pi(s))``), so IBRL's policy is TD3's ``train`` unchanged: the
 selection lives in the policy (``_predict``) and in the target actor's ``forward``
 (:class:`IBRLTargetActor`, an ``Actor`` whose parameters, state-dict keys and Polyak update are
-the plain target actor's). Differences from the reference implementation: acting selects with
-the online critics (the reference's with the target critics), the smoothing noise is added after
-the selection (to the IL action too, when it wins), so is the exploration noise unless
-``IBRLCallback(il_noise=False)`` (then, as in the reference, it goes on the RL proposal before the
-selection and a winning IL action is executed as it is), and the selection is hard (no
-soft/Boltzmann variant). The IL policy is made by :class:`~sb3_demos.methods.ibrl.IBRLCallback`.
+the plain target actor's). Differences from the reference implementation, each with the option
+that removes it: acting selects with the online critics (``act_with_target_critics=True``: the
+target ones, the reference's), the smoothing noise is added after the selection, to the IL action
+too when it wins (``target_proposal_noise``), so is the exploration noise
+(``IBRLCallback(il_noise=False)``: on the RL proposal before the selection, a winning IL action
+executed as it is). The defaults keep SB3's places (every Reacher result was measured with them).
+The selection is hard (no soft/Boltzmann variant). The IL policy is made by
+:class:`~sb3_demos.methods.ibrl.IBRLCallback`.
 
 Observation normalisation: the IL policy always sees observations normalised exactly as it was
 trained on them. With ``VecNormalize(norm_obs=True)`` the RL networks get observations normalised
@@ -87,6 +92,11 @@ class IBRLTargetActor(Actor):
         policy = reference() if reference is not None else None
         if policy is None or not bool(policy.il_ready):
             return actions
+        if policy.target_proposal_noise > 0:  # the reference's smoothing: on the RL proposal only
+            noise = (th.randn_like(actions) * policy.target_proposal_noise).clamp(
+                -policy.target_proposal_noise_clip, policy.target_proposal_noise_clip
+            )
+            actions = (actions + noise).clamp(-1, 1)
         chosen, il_wins = choose(policy.critic_target, obs, actions, policy.il_actions(obs))
         policy.count("target", il_wins)
         return chosen
@@ -104,6 +114,14 @@ class IBRLTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
     :param critic_layer_norm: LayerNorm after every hidden layer of the Q-networks
     :param n_target_critics: size of the random subset of target critics the TD target (and the
         target's selection) takes the minimum over; ``None``: all of them, TD3's rule
+    :param act_with_target_critics: acting (and evaluating) selects with the target critics, as
+        the reference does; ``False``: with the online critics, which the RL actor is trained to
+        maximise
+    :param target_proposal_noise: std of the Gaussian smoothing noise added to the target actor's
+        proposal *before* the TD target's selection (the reference's rule: a winning IL action is
+        bootstrapped as it is); 0: none. Use it with TD3's ``target_policy_noise: 0``, or the
+        chosen action gets TD3's noise as well
+    :param target_proposal_noise_clip: that noise is clipped to ``[-clip, clip]``
     :param args: ``TD3Policy``'s arguments (``net_arch``, ``n_critics``, ...)
     :param kwargs: ``TD3Policy``'s keyword arguments
     """
@@ -117,6 +135,39 @@ class IBRLTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
 
     #: normalisation buffers (``[mean, var]``, ``[epsilon, clip_obs]``) absent from models saved by sb3-demos 0.1.0
     NORMALISATION_KEYS = ("obs_stats", "il_obs_stats", "obs_norm", "il_obs_norm")
+
+    def __init__(
+        self,
+        *args: Any,
+        act_with_target_critics: bool = False,
+        target_proposal_noise: float = 0.0,
+        target_proposal_noise_clip: float = 0.5,
+        **kwargs: Any,
+    ) -> None:
+        if not isinstance(act_with_target_critics, bool):
+            raise TypeError(f"act_with_target_critics must be a bool, got {act_with_target_critics!r}")
+        noises = {"target_proposal_noise": target_proposal_noise, "target_proposal_noise_clip": target_proposal_noise_clip}
+        for name, value in noises.items():
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        self.act_with_target_critics = act_with_target_critics
+        self.target_proposal_noise = float(target_proposal_noise)
+        self.target_proposal_noise_clip = float(target_proposal_noise_clip)
+        super().__init__(*args, **kwargs)
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(
+            act_with_target_critics=self.act_with_target_critics,
+            target_proposal_noise=self.target_proposal_noise,
+            target_proposal_noise_clip=self.target_proposal_noise_clip,
+        )
+        return data
+
+    @property
+    def acting_critic(self) -> Any:
+        """The critics acting selects with: the target ones with ``act_with_target_critics``, else the online ones."""
+        return self.critic_target if self.act_with_target_critics else self.critic
 
     def _build(self, lr_schedule: Any) -> None:
         super()._build(lr_schedule)
@@ -214,7 +265,7 @@ class IBRLTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
         if not bool(self.il_ready):
             return actions
         obs = cast(th.Tensor, observation)  # Box observations (see set_observation_statistics)
-        chosen, il_wins = choose(self.critic, obs, actions, self.il_actions(obs))
+        chosen, il_wins = choose(self.acting_critic, obs, actions, self.il_actions(obs))
         self.count("act", il_wins)
         return chosen
 
