@@ -70,6 +70,29 @@ def test_bc_keeps_the_best_epoch_and_stops_early(demos: DemoDataset) -> None:
     assert result.validation_losses[result.best_epoch] == min(result.validation_losses)
 
 
+def test_bc_without_a_split_keeps_weights_whose_training_loss_is_the_one_reported(demos: DemoDataset) -> None:
+    from sb3_demos.methods.bc import clone_loss
+
+    # 2 episodes, 42 transitions: one minibatch per epoch, as with 3 Meta-World demonstrations
+    episodes = DemoDataset(**{**demos.__dict__, **_first_episodes(demos, 2)})
+    model = make(TD3)
+    obs = th.as_tensor(episodes.observations)
+    targets = th.as_tensor(model.policy.scale_action(episodes.actions).astype(np.float32))
+
+    def loss() -> float:
+        with th.no_grad():
+            return clone_loss(model, obs, targets).item()
+
+    first = behaviour_clone(model, episodes, n_epochs=300, validation_fraction=0.0, progress_bar=False, verbose=0)
+    assert loss() == pytest.approx(first.validation_losses[first.best_epoch], rel=1e-5)
+    # cloning an already cloned actor again (a fresh Adam's first steps kick it) never hands back a worse fit: the
+    # epoch kept was scored by its mean loss before its step, while its weights after the step were kept
+    fitted = loss()
+    second = behaviour_clone(model, episodes, n_epochs=30, validation_fraction=0.0, progress_bar=False, verbose=0)
+    assert loss() == pytest.approx(min(second.validation_losses), rel=1e-5)
+    assert loss() < 2 * fitted
+
+
 def test_bc_uses_and_initialises_vec_normalize(demos: DemoDataset) -> None:
     venv = VecNormalize(DummyVecEnv([lambda: gym.make(ENV_ID)]), norm_reward=False)
     model = TD3("MlpPolicy", venv, seed=0, learning_starts=0, policy_kwargs=dict(SMALL))

@@ -54,7 +54,12 @@ from sb3_demos.policies.residual_wrapper import demos_for_env
 
 @dataclass
 class BCResult:
-    """Losses of a behaviour-cloning run (per epoch) and the epoch whose weights were kept."""
+    """Losses of a behaviour-cloning run (per epoch) and the epoch whose weights were kept.
+
+    ``train_losses`` are each epoch's running mean over its minibatches; ``validation_losses`` the
+    loss of the weights after the epoch on the held-out episodes (without a split: on the training
+    ones), which picks ``best_epoch``.
+    """
 
     train_losses: list[float] = field(default_factory=list)
     validation_losses: list[float] = field(default_factory=list)
@@ -135,7 +140,8 @@ def behaviour_clone(
     :param batch_size: minibatch size
     :param learning_rate: Adam learning rate of the cloning (a fresh optimiser; the model's own
         optimisers and their state are not touched)
-    :param validation_fraction: fraction of episodes held out (at least one if > 0)
+    :param validation_fraction: fraction of episodes held out (at least one if > 0); 0: the
+        training loss of the weights after each epoch picks the epoch kept instead
     :param patience: stop after this many epochs without a better validation loss
     :param init_vec_normalize: first update the model's ``VecNormalize`` statistics with the
         demonstration observations
@@ -194,11 +200,11 @@ def behaviour_clone(
                 f"behaviour cloning diverged: training loss {result.train_losses[-1]} in epoch {epoch} "
                 f"(learning_rate={learning_rate}); the actor was reset to its weights before that epoch's best"
             )
+        # scored: the weights as they are after the epoch (the ones kept if it is the best); without a validation
+        # split by their training loss, not the epoch's running mean, which was taken before each of its steps
+        scored_obs, scored_act = (val_obs, val_act) if n_val else (train_obs, train_act)
         with th.no_grad():
-            if n_val:
-                score = _batched_loss(model, val_obs, val_act, 4 * batch_size)
-            else:
-                score = result.train_losses[-1]
+            score = _batched_loss(model, scored_obs, scored_act, 4 * batch_size)
         result.validation_losses.append(score)
         bar.set_postfix(train=f"{result.train_losses[-1]:.2e}", validation=f"{score:.2e}")
         if score < best_loss:
