@@ -161,7 +161,8 @@ def test_demos_on_a_residual_env_become_residual_actions(tmp_path: Path, monkeyp
     mse = th.nn.functional.mse_loss
 
     def spy(prediction: th.Tensor, target: th.Tensor) -> th.Tensor:
-        targets.append(target.detach().numpy().copy())
+        if th.is_grad_enabled():  # the training steps' targets (the epoch's scoring pass runs without gradients)
+            targets.append(target.detach().numpy().copy())
         return mse(prediction, target)
 
     monkeypatch.setattr(th.nn.functional, "mse_loss", spy)
