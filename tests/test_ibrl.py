@@ -130,9 +130,9 @@ def test_the_reference_options_act_with_the_target_critics_and_smooth_only_the_r
     assert (default.act_with_target_critics, default.target_proposal_noise) == (False, 0.0)
     with pytest.raises(TypeError, match="act_with_target_critics must be a bool, got 'yes'"):
         linear_model(act_with_target_critics="yes")
-    with pytest.raises(ValueError, match=r"target_proposal_noise must be a finite number >= 0, got -0\.1"):
+    with pytest.raises(ValueError, match=r"`target_proposal_noise` must be a finite number >= 0, got -0\.1"):
         linear_model(target_proposal_noise=-0.1)
-    with pytest.raises(ValueError, match="target_proposal_noise_clip must be a finite number >= 0, got nan"):
+    with pytest.raises(ValueError, match="`target_proposal_noise_clip` must be a finite number >= 0, got nan"):
         linear_model(target_proposal_noise_clip=float("nan"))
 
 

@@ -13,8 +13,9 @@ from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
+from sb3_demos.arguments import check_ratio
 from sb3_demos.data.recipes import load_demos
-from sb3_demos.data.demos import DemoDataset, buffer_actions_and_timeouts, check_ratio
+from sb3_demos.data.demos import DemoDataset, buffer_actions_and_timeouts
 from sb3_demos.data.env_layout import demos_for_space
 from sb3_demos.buffers.demo_storage import DemoStorage, TwoPartSampling
 from sb3_demos.buffers.priorities import Priorities, check_priority_model, check_priority_settings, td_errors

@@ -13,9 +13,10 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from stable_baselines3.her.goal_selection_strategy import GoalSelectionStrategy
 from stable_baselines3.her.her_replay_buffer import HerReplayBuffer
 
+from sb3_demos.arguments import check_ratio
 from sb3_demos.data.recipes import load_demos
 from sb3_demos.policies.residual_wrapper import ResidualActionWrapper
-from sb3_demos.data.demos import DemoDataset, buffer_actions_and_timeouts, check_ratio
+from sb3_demos.data.demos import DemoDataset, buffer_actions_and_timeouts
 
 GOAL_KEYS = ("observation", "achieved_goal", "desired_goal")
 

@@ -36,6 +36,7 @@ import torch as th
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 
+from sb3_demos.arguments import check_number
 from sb3_demos.methods.actor_critic import deterministic_actions, discrete_q_values
 
 
@@ -46,11 +47,9 @@ def check_priority_settings(alpha: Any, eps: Any, eps_demo: Any) -> None:
     :param eps: priority floor, > 0
     :param eps_demo: demonstration bonus, >= 0
     """
-    for name, value, low in (("priority_alpha", alpha, 0.0), ("priority_eps", eps, 0.0), ("priority_eps_demo", eps_demo, 0.0)):
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) or value < low:
-            raise ValueError(f"`{name}` must be a finite number >= {low}, got {value!r}")
-    if eps <= 0:
-        raise ValueError(f"`priority_eps` must be > 0 (every transition stays drawable), got {eps!r}")
+    check_number("priority_alpha", alpha)
+    check_number("priority_eps", eps, strict=True)
+    check_number("priority_eps_demo", eps_demo)
 
 
 def check_priority_model(model: BaseAlgorithm) -> None:

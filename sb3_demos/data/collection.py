@@ -18,6 +18,7 @@ import numpy as np
 from gymnasium import spaces
 from tqdm.auto import tqdm
 
+from sb3_demos.arguments import check_number
 from sb3_demos.data.demo_spaces import describe_action_space, describe_space
 from sb3_demos.data.demos import DemoDataset, bare_env_id, scale_actions, unscale_actions
 from sb3_demos.data.experts import load_expert
@@ -56,8 +57,7 @@ class _Episodes:
 def _check_collection_args(n_episodes: Any, noise_std: Any, n_envs: Any) -> None:
     if not isinstance(n_episodes, int) or isinstance(n_episodes, bool) or n_episodes < 1:
         raise ValueError(f"`n_episodes` must be an integer >= 1, got {n_episodes!r}")
-    if not isinstance(noise_std, (int, float)) or not np.isfinite(noise_std) or noise_std < 0:
-        raise ValueError(f"`noise_std` must be a finite number >= 0, got {noise_std!r}")
+    check_number("noise_std", noise_std)
     if not isinstance(n_envs, int) or isinstance(n_envs, bool) or n_envs < 1:
         raise ValueError(f"`n_envs` must be an integer >= 1, got {n_envs!r}")
 

@@ -343,18 +343,6 @@ def buffer_actions_and_timeouts(
     return actions, timeouts
 
 
-def check_ratio(name: str, value: object) -> float:
-    """A ratio argument (``demo_ratio``, ...) as a float in [0, 1], or ``ValueError`` naming it.
-
-    :param name: the argument's name
-    :param value: its value
-    :return: the value as a float
-    """
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= 1:
-        raise ValueError(f"`{name}` must be a number in [0, 1], got {value!r}")
-    return float(value)
-
-
 def concatenate_observations(parts: list[Any]) -> Observations:
     """Stack a list of observations (arrays or dicts of arrays) along a new first axis."""
     if isinstance(parts[0], Mapping):

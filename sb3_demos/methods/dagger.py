@@ -35,6 +35,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from tqdm.auto import tqdm
 
+from sb3_demos.arguments import check_number
 from sb3_demos.methods.bc import BCResult, behaviour_clone
 from sb3_demos.methods.demo_batches import update_vec_normalize
 from sb3_demos.data.demo_spaces import check_actions_fit, describe_action_space, describe_space
@@ -96,10 +97,8 @@ def _check_arguments(
     _check_positive_int("n_rounds", n_rounds, 0)
     _check_positive_int("n_episodes_per_round", n_episodes_per_round, 1)
     schedule = _beta_schedule(beta)
-    if noise_std is not None and (
-        isinstance(noise_std, bool) or not isinstance(noise_std, (int, float)) or not np.isfinite(noise_std) or noise_std < 0
-    ):
-        raise ValueError(f"`noise_std` must be a finite number >= 0 or None, got {noise_std!r}")
+    if noise_std is not None:
+        check_number("noise_std", noise_std)
     bc_kwargs = dict(bc_kwargs or {})
     if "seed" in bc_kwargs:
         raise ValueError("`bc_kwargs` cannot set `seed`: every round clones with `seed + round`")

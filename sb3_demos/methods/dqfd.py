@@ -43,6 +43,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.utils import polyak_update
 
+from sb3_demos.arguments import check_number
 from sb3_demos.buffers.demo_buffer import DemoReplayBuffer
 from sb3_demos.methods.actor_critic import is_quantile_model, value_network
 
@@ -61,14 +62,6 @@ def margin_loss(q_values: th.Tensor, demo_actions: th.Tensor, margin: float) -> 
     margins = th.full_like(q_values, margin).scatter(1, demo_actions, 0.0)
     demo_q = th.gather(q_values, 1, demo_actions).squeeze(1)
     return ((q_values + margins).max(dim=1).values - demo_q).mean()
-
-
-def _check_number(name: str, value: Any, low: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
-        raise ValueError(f"`{name}` must be a finite number, got {value!r}")
-    if value < low:
-        raise ValueError(f"`{name}` must be >= {low}, got {value!r}")
-    return float(value)
 
 
 class DQfDCallback(BaseCallback):
@@ -105,10 +98,10 @@ class DQfDCallback(BaseCallback):
         verbose: int = 0,
     ) -> None:
         super().__init__(verbose)
-        self.margin = _check_number("margin", margin, 0.0)
-        self.lambda_margin = _check_number("lambda_margin", lambda_margin, 0.0)
-        self.lambda_n_step = _check_number("lambda_n_step", lambda_n_step, 0.0)
-        self.l2_coef = _check_number("l2_coef", l2_coef, 0.0)
+        self.margin = check_number("margin", margin, 0.0)
+        self.lambda_margin = check_number("lambda_margin", lambda_margin, 0.0)
+        self.lambda_n_step = check_number("lambda_n_step", lambda_n_step, 0.0)
+        self.l2_coef = check_number("l2_coef", l2_coef, 0.0)
         for name, value, low in (("n_steps", n_steps, 1), ("pretrain_steps", pretrain_steps, 0)):
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise ValueError(f"`{name}` must be an integer >= {low}, got {value!r}")

@@ -11,6 +11,7 @@ from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckA
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from torch.utils.hooks import RemovableHandle
 
+from sb3_demos.arguments import check_number
 from sb3_demos.methods.actor_critic import actor_optimizer, actor_parameters, drop_gradients_before_step
 
 
@@ -71,12 +72,11 @@ class PreheatCallback(BaseCallback):
         super().__init__(verbose)
         if not isinstance(n_steps, int) or n_steps < 0:
             raise ValueError(f"`n_steps` must be an integer >= 0, got {n_steps!r}")
-        if not isinstance(noise_scale, (int, float)) or not np.isfinite(noise_scale) or noise_scale < 0:
-            raise ValueError(f"`noise_scale` must be a finite number >= 0, got {noise_scale!r}")
+        noise_scale = check_number("noise_scale", noise_scale)
         if not isinstance(plateau_window, int) or plateau_window < 1:
             raise ValueError(f"`plateau_window` must be an integer >= 1, got {plateau_window!r}")
         self.n_steps = n_steps
-        self.noise_scale = float(noise_scale)
+        self.noise_scale = noise_scale
         self.stop_on_plateau = stop_on_plateau
         self.plateau_window = plateau_window
         self.plateau_tolerance = plateau_tolerance

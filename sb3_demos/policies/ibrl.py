@@ -51,6 +51,7 @@ from stable_baselines3.common.type_aliases import PyTorchObs
 from stable_baselines3.common.vec_env import VecNormalize
 from stable_baselines3.td3.policies import Actor, TD3Policy
 
+from sb3_demos.arguments import check_number
 from sb3_demos.policies.critics import OptionalRLPDCriticsMixin
 
 
@@ -146,13 +147,9 @@ class IBRLTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
     ) -> None:
         if not isinstance(act_with_target_critics, bool):
             raise TypeError(f"act_with_target_critics must be a bool, got {act_with_target_critics!r}")
-        noises = {"target_proposal_noise": target_proposal_noise, "target_proposal_noise_clip": target_proposal_noise_clip}
-        for name, value in noises.items():
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
-                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
         self.act_with_target_critics = act_with_target_critics
-        self.target_proposal_noise = float(target_proposal_noise)
-        self.target_proposal_noise_clip = float(target_proposal_noise_clip)
+        self.target_proposal_noise = check_number("target_proposal_noise", target_proposal_noise)
+        self.target_proposal_noise_clip = check_number("target_proposal_noise_clip", target_proposal_noise_clip)
         super().__init__(*args, **kwargs)
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
