@@ -344,6 +344,50 @@ def test_a_policy_state_without_the_normalisation_buffers_loads(demos: DemoDatas
         fresh.policy.load_state_dict({k: v for k, v in state.items() if k != "il_ready"})  # other keys stay required
 
 
+def test_actor_dropout_trains_the_actors_with_dropout_and_acts_without(demos: DemoDataset, tmp_path: Path) -> None:
+    kwargs = {"net_arch": [32, 32], "actor_dropout": 0.5}
+    model = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=0, learning_starts=100, policy_kwargs=kwargs)
+    policy = model.policy
+    plain = TD3("MlpPolicy", gym.make(ENV_ID), seed=0, policy_kwargs={"net_arch": [32, 32]})
+    for actor in (policy.actor, policy.actor_target, policy.il_actor):
+        dropouts = [module for module in actor.modules() if isinstance(module, th.nn.Dropout)]
+        assert [module.p for module in dropouts] == [0.5, 0.5]  # after each hidden layer, not after the output
+        assert list(actor.state_dict()) == list(plain.actor.state_dict())  # SB3's Actor's keys
+    obs = th.as_tensor(demos.observations[:64])
+    reference = copy.deepcopy(plain.actor)  # no dropout, the same weights
+    reference.load_state_dict(policy.actor.state_dict())
+    reference.set_training_mode(False)
+    policy.set_training_mode(True)
+    assert policy.actor.training and not policy.actor_target.training and not policy.il_actor.training
+    with th.no_grad():
+        th.manual_seed(0)
+        first, second = policy.actor(obs), policy.actor(obs)
+        assert not th.allclose(first, second)  # dropout on in training mode
+        assert th.allclose(policy.actor_target(obs), reference(obs))  # the target actor never drops
+    policy.set_training_mode(False)
+    with th.no_grad():
+        assert th.allclose(policy.actor(obs), reference(obs))
+    np.testing.assert_allclose(model.predict(obs.numpy(), deterministic=True)[0], reference(obs).detach().numpy(), atol=1e-6)
+    # trains with IBRL, saved with the model, and takes an IL policy from a model without dropout
+    model.learn(150, callback=IBRLCallback(demos=demos, n_epochs=20, verbose=0))
+    model.save(tmp_path / "dropout.zip")
+    loaded = TD3.load(tmp_path / "dropout.zip")
+    assert loaded.policy.actor_dropout == 0.5
+    batch = obs.numpy()
+    np.testing.assert_array_equal(loaded.predict(batch, deterministic=True)[0], model.predict(batch, deterministic=True)[0])
+    plain.save(tmp_path / "plain.zip")
+    fresh = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=1, learning_starts=100, policy_kwargs=kwargs)
+    fresh.learn(5, callback=IBRLCallback(il_policy=str(tmp_path / "plain.zip"), verbose=0))
+    assert all(th.equal(fresh.policy.il_actor.state_dict()[key], value) for key, value in plain.actor.state_dict().items())
+    assert linear_model().policy.actor_dropout == 0.0 and not any(
+        isinstance(module, th.nn.Dropout) for module in linear_model().policy.modules()
+    )
+    with pytest.raises(ValueError, match=r"`actor_dropout` must be < 1 \(a probability\), got 1\.0"):
+        linear_model(actor_dropout=1.0)
+    with pytest.raises(ValueError, match="`actor_dropout` must be a finite number >= 0, got True"):
+        linear_model(actor_dropout=True)
+
+
 def test_rlpd_critics_layer_norm_and_one_target_subset_for_both_proposals(demos: DemoDataset, tmp_path: Path) -> None:
     kwargs = {"net_arch": [16, 16], "critic_layer_norm": True, "n_critics": 4, "n_target_critics": 2}
     model = TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=0, learning_starts=50, policy_kwargs=kwargs)

@@ -22,7 +22,8 @@ target ones, the reference's), the smoothing noise is added after the selection,
 too when it wins (``target_proposal_noise``), so is the exploration noise
 (``IBRLCallback(il_noise=False)``: on the RL proposal before the selection, a winning IL action
 executed as it is). The defaults keep SB3's places (every Reacher result was measured with them).
-The selection is hard (no soft/Boltzmann variant). The IL policy is made by
+The actors are SB3's unless ``actor_dropout`` adds the reference's state-based dropout. The
+selection is hard (no soft/Boltzmann variant). The IL policy is made by
 :class:`~sb3_demos.methods.ibrl.IBRLCallback`.
 
 Observation normalisation: the IL policy always sees observations normalised exactly as it was
@@ -47,6 +48,7 @@ from typing import Any, cast
 
 import numpy as np
 import torch as th
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.type_aliases import PyTorchObs
 from stable_baselines3.common.vec_env import VecNormalize
 from stable_baselines3.td3.policies import Actor, TD3Policy
@@ -70,6 +72,24 @@ def choose(critic: Any, observations: th.Tensor, rl_actions: th.Tensor, il_actio
         q_min = both.min(dim=1).values
     il_wins = q_min[n_states:] > q_min[:n_states]
     return th.where(il_wins[:, None], il_actions, rl_actions), il_wins
+
+
+def add_dropout(actor: Actor, p: float) -> None:
+    """Put ``Dropout(p)`` after every hidden activation of ``actor.mu`` (in place; nothing with ``p == 0``).
+
+    Each hidden activation becomes ``Sequential(activation, Dropout(p))``, a module without
+    parameters at the same index, so the actor's state-dict keys (``mu.0.weight``, ``mu.2.weight``,
+    ...) stay those of SB3's ``Actor``.
+
+    :param actor: a TD3/DDPG actor
+    :param p: the dropout probability, in [0, 1)
+    """
+    if p == 0:
+        return
+    layers = actor.mu
+    for index in range(len(layers) - 1):
+        if not isinstance(layers[index], th.nn.Linear) and isinstance(layers[index + 1], th.nn.Linear):
+            layers[index] = th.nn.Sequential(layers[index], th.nn.Dropout(p))
 
 
 class IBRLTargetActor(Actor):
@@ -123,6 +143,10 @@ class IBRLTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
         bootstrapped as it is); 0: none. Use it with TD3's ``target_policy_noise: 0``, or the
         chosen action gets TD3's noise as well
     :param target_proposal_noise_clip: that noise is clipped to ``[-clip, clip]``
+    :param actor_dropout: dropout probability after every hidden layer of the actors (the RL actor,
+        the cloned IL policy while it is cloned, and their targets, which always run in eval mode),
+        as in the reference's state-based actor (0.5); 0: none, SB3's actor. Parameter names stay
+        an ``Actor``'s, so an ``il_policy`` model without dropout still loads
     :param args: ``TD3Policy``'s arguments (``net_arch``, ``n_critics``, ...)
     :param kwargs: ``TD3Policy``'s keyword arguments
     """
@@ -143,6 +167,7 @@ class IBRLTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
         act_with_target_critics: bool = False,
         target_proposal_noise: float = 0.0,
         target_proposal_noise_clip: float = 0.5,
+        actor_dropout: float = 0.0,
         **kwargs: Any,
     ) -> None:
         if not isinstance(act_with_target_critics, bool):
@@ -150,6 +175,9 @@ class IBRLTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
         self.act_with_target_critics = act_with_target_critics
         self.target_proposal_noise = check_number("target_proposal_noise", target_proposal_noise)
         self.target_proposal_noise_clip = check_number("target_proposal_noise_clip", target_proposal_noise_clip)
+        self.actor_dropout = check_number("actor_dropout", actor_dropout)
+        if self.actor_dropout >= 1:
+            raise ValueError(f"`actor_dropout` must be < 1 (a probability), got {actor_dropout!r}")
         super().__init__(*args, **kwargs)
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
@@ -158,8 +186,14 @@ class IBRLTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
             act_with_target_critics=self.act_with_target_critics,
             target_proposal_noise=self.target_proposal_noise,
             target_proposal_noise_clip=self.target_proposal_noise_clip,
+            actor_dropout=self.actor_dropout,
         )
         return data
+
+    def make_actor(self, features_extractor: BaseFeaturesExtractor | None = None) -> Actor:
+        actor = super().make_actor(features_extractor)
+        add_dropout(actor, self.actor_dropout)
+        return actor
 
     @property
     def acting_critic(self) -> Any:
@@ -170,6 +204,7 @@ class IBRLTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
         super()._build(lr_schedule)
         shared = self.actor_target.features_extractor  # the critic target's too if share_features_extractor
         target = IBRLTargetActor(**self._update_features_extractor(self.actor_kwargs, shared)).to(self.device)
+        add_dropout(target, self.actor_dropout)
         target.load_state_dict(self.actor_target.state_dict())
         target.set_training_mode(False)
         target.attach(self)
