@@ -37,6 +37,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import subprocess
+import sys
 import time
 from collections.abc import Iterable
 from pathlib import Path
@@ -46,7 +48,7 @@ import numpy as np
 from ibrl_proposals import proposal_curves
 from report import machine, write_section
 from stats import bootstrap_ci, iqm
-from zoo_runs import Run, checkpoint_success, first_at, run_all, shipped_settings
+from zoo_runs import Run, checkpoint_success, first_at, run_all, shipped_settings, worker_env
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results" / "metaworld"
@@ -176,6 +178,28 @@ def record(run: Run) -> None:
     path = curve_path(method, task, run.seed)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data))
+
+
+def record_apart(run: Run) -> None:
+    """:func:`record` in a process of its own (``--record-run``), as :func:`zoo_runs.run_all`'s ``after``.
+
+    ``run_all`` calls ``after`` in its worker threads: two evaluations there (the paired runs finish together)
+    shared one core under the GIL while both training lanes waited; in a process each takes a core. The
+    evaluation is the same code on the same placements, so the curves do not change.
+    """
+    command = [sys.executable, __file__, "--record-run", run.label, str(run.seed)]
+    result = subprocess.run(command, env=worker_env(), capture_output=True, text=True)
+    if result.returncode != 0:
+        print(f"recording {run.label} seed {run.seed} failed:\n{result.stderr[-2000:]}", file=sys.stderr)
+
+
+def find_run(label: str, seed: int) -> Run:
+    """The grid's run of a label (``{method}-{task}``) and seed, whichever part holds it."""
+    for part in PARTS:
+        for run in runs(part, list(METHODS)):
+            if run.label == label and run.seed == seed:
+                return run
+    raise ValueError(f"no run {label} seed {seed} in the grid")
 
 
 def measure_experts() -> None:
@@ -412,7 +436,11 @@ def main() -> None:
     parser.add_argument("--tasks", nargs="+", default=None, help="only these tasks of the parts (a pilot)")
     parser.add_argument("--n-jobs", type=int, default=2)
     parser.add_argument("--report", action="store_true", help="only write the sections and the figure from what is kept")
+    parser.add_argument("--record-run", nargs=2, metavar=("LABEL", "SEED"), help=argparse.SUPPRESS)  # record_apart's
     args = parser.parse_args()
+    if args.record_run is not None:
+        record(find_run(args.record_run[0], int(args.record_run[1])))
+        return
     grid = [part for part in args.part if part in PARTS]
     if not args.report:
         import sb3_demos_envs  # noqa: F401  # registers the ids for the demonstrations collected here
@@ -423,7 +451,7 @@ def main() -> None:
             measure_clones()
         for part in grid:
             chosen = to_run(runs(part, args.methods, args.seeds, args.tasks))
-            print(run_all(chosen, RESULTS, -1, n_jobs=args.n_jobs, after=record))
+            print(run_all(chosen, RESULTS, -1, n_jobs=args.n_jobs, after=record_apart))
             for run in chosen:  # IBRL curves recorded before their proposals were measured
                 if run.finished(RESULTS):
                     record(run)

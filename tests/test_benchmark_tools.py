@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import json
 import shutil
+import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -383,6 +385,28 @@ def test_metaworld_curves_are_kept_with_their_entry_and_stale_ones_do_not_count(
     assert to_run([run, ibrl_run]) == [run]
     path.write_text(json.dumps(curve))  # kept before entries were: stale too
     assert kept("td3", "assembly-v3", 1) is None
+
+
+def test_metaworld_runs_are_recorded_apart_by_label_and_seed(monkeypatch: pytest.MonkeyPatch) -> None:
+    import metaworld_demos
+    from metaworld_demos import find_run, record_apart, runs
+
+    ibrl_run = runs("ibrl", ["ibrl"], 2, ["stick-pull-v3"])[1]
+    assert find_run("ibrl-stick-pull-v3", 2) == ibrl_run
+    assert find_run("td3-reach-v3", 3) == runs("more", ["td3"], 3, ["reach-v3"])[2]  # the other part's runs too
+    with pytest.raises(ValueError, match="no run ibrl-stick-pull-v3 seed 6 in the grid"):
+        find_run("ibrl-stick-pull-v3", 6)
+    commands = []
+
+    def spawned(command: list[str], **kwargs: Any) -> subprocess.CompletedProcess[str]:
+        commands.append((command, kwargs))
+        return subprocess.CompletedProcess(command, 0, "", "")
+
+    monkeypatch.setattr(metaworld_demos.subprocess, "run", spawned)
+    record_apart(ibrl_run)  # a process of its own, with one torch thread
+    ((command, kwargs),) = commands
+    assert command[-3:] == ["--record-run", "ibrl-stick-pull-v3", "2"] and command[1] == metaworld_demos.__file__
+    assert kwargs["env"]["OMP_NUM_THREADS"] == "1"
 
 
 def test_beyond_ddpgfd_report_keeps_the_shipped_section_until_every_cell_has_results(
