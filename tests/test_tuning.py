@@ -118,12 +118,16 @@ def tune(cwd: Path, *args: str) -> subprocess.Popen[str]:
     return subprocess.Popen(command, cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
-def test_errors_before_any_trial(tmp_path: Path) -> None:
+def test_errors_before_any_trial(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    from sb3_demos.cli.parser import main
+
+    conf = str(REPO / "hyperparams" / "td3_ddpgfd.yml")
+    # one as a process: the exit status and no traceback
+    done = tune(tmp_path, "--knob", "demo_rate=0.5", "--storage", f"sqlite:///{tmp_path}/s.db", "--study-name", "s")
+    _, stderr = done.communicate(timeout=120)
+    assert done.returncode == 2 and "unknown knob 'demo_rate'" in stderr and "Traceback" not in stderr, stderr[-2000:]
+    monkeypatch.chdir(tmp_path)  # the rest in this process (the same main), as `tune` runs it
     for args, message in [
-        (
-            ("--knob", "demo_rate=0.5", "--storage", f"sqlite:///{tmp_path}/s.db", "--study-name", "s"),
-            "unknown knob 'demo_rate'",
-        ),
         (("--knob", "demo_ratio=0.5:1.5"), "outside its domain"),
         (("--storage", "postgresql+psycopg://nobody@127.0.0.1:1/none", "--study-name", "s"), "cannot use the Optuna storage"),
         (("--storage", f"sqlite:///{tmp_path}/s.db"), "--storage needs --study-name"),
@@ -133,9 +137,9 @@ def test_errors_before_any_trial(tmp_path: Path) -> None:
         (("--fix", "tau=small"), "--fix tau: a number is needed, got 'small'"),
         (("--fix", "tau"), "--fix takes name=value"),
     ]:
-        done = tune(tmp_path, *args)
-        _, stderr = done.communicate(timeout=120)
-        assert done.returncode == 2 and message in stderr and "Traceback" not in stderr, stderr[-2000:]
+        with pytest.raises(SystemExit) as exit_info:
+            main(["tune", "--algo", "td3", "--env", ENV_ID, "--conf-file", conf, *args])
+        assert exit_info.value.code == 2 and message in capsys.readouterr().err
     storage = optuna.storages.RDBStorage(f"sqlite:///{tmp_path}/s.db")
     assert optuna.get_all_study_summaries(storage) == []  # no study was created
 

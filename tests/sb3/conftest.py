@@ -9,6 +9,8 @@ off-policy model SB3 builds gets a ``DemoReplayBuffer`` where SB3 would build a 
 demonstration episodes of the test's own env (a deep copy: the test's env and the global RNG are
 untouched) at ``demo_ratio=0.25``; the buffers the files construct themselves are
 ``sb3_substitutes.ReplayBuffer`` / ``DictReplayBuffer`` (demonstrations drawn from the spaces).
+SB3's one ``expensive`` test (saving a policy of more than 2 GB, nothing of the buffers) is
+deselected, as SB3's own test run does (``-m expensive`` runs it).
 """
 
 from __future__ import annotations
