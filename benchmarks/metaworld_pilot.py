@@ -1,0 +1,66 @@
+"""One exploratory run of a variant of a shipped Meta-World YAML entry, evaluated as the grid's runs are.
+
+``python benchmarks/metaworld_pilot.py NAME --task assembly-v3 --seed 1 --set policy_kwargs="dict(...)"``
+trains ``rl_zoo3.train`` on the entry of ``--method``'s YAML (``td3_metaworld_ibrl.yml`` by default) with the
+``--set`` keys replaced, then evaluates its checkpoints, final model and (IBRL) proposals on the held-out
+placements of :mod:`metaworld_demos`. The run lives under ``benchmarks/results/metaworld_pilots`` (ignored by
+git, resumable: a finished run is only evaluated, a kept curve of the same entry not even that); the curve is kept in git under
+``benchmarks/recorded/metaworld/pilots/NAME-TASK-seedN.json`` with the variant's entry. A pilot never enters the
+grid's tables: docs/benchmarks.md writes it up by hand.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import yaml
+from ibrl_proposals import proposal_curves
+from metaworld_demos import CURVE_SEED, FINAL_SEED, IBRL_TASKS, METHODS, N_CURVE, N_FINAL, PARTS, RECORDED, SAVE_FREQ
+from metaworld_demos import env_id, make_envs
+from zoo_runs import Run, checkpoint_success, run_all, shipped_settings, write_variant
+
+ROOT = Path(__file__).resolve().parent / "results" / "metaworld_pilots"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("name", help="the pilot's name (a folder and file name)")
+    parser.add_argument("--task", default="assembly-v3")
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--method", choices=list(METHODS), default="ibrl")
+    parser.add_argument("--set", nargs="+", default=[], metavar="KEY=YAML", help="entry keys to replace (YAML values)")
+    args = parser.parse_args()
+    settings = shipped_settings(METHODS[args.method][1], env_id(args.task))
+    for item in args.set:
+        key, separator, value = item.partition("=")
+        if not separator or key not in settings:
+            parser.error(f"--set {item!r}: KEY=VALUE with a key of the entry ({', '.join(settings)})")
+        settings[key] = yaml.safe_load(value)
+    label = f"{args.name}-{args.task}"
+    conf = write_variant(ROOT / "confs" / f"{label}.yml", env_id(args.task), settings)
+    n_timesteps = PARTS["ibrl" if args.task in IBRL_TASKS else "more"][1]
+    run = Run("td3", env_id(args.task), conf, args.seed, n_timesteps, label, extra=("--save-freq", str(SAVE_FREQ)))
+
+    def record(run: Run) -> None:
+        envs = make_envs(args.task, N_CURVE, args.method)
+        data = checkpoint_success(run, ROOT, envs, SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED))
+        if args.method == "ibrl":
+            data.update(proposal_curves(run, ROOT, envs, SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED)))
+        data["entry"] = settings
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(data))
+        print(f"{label} seed {args.seed}: final {data['final']:.2f}, peak {max(data['success']):.2f} -> {path}")
+
+    path = RECORDED / "pilots" / f"{label}-seed{args.seed}.json"
+    if path.exists() and json.loads(path.read_text()).get("entry") == settings:
+        print(f"{label} seed {args.seed}: kept in {path}")
+        return
+    print(run_all([run], ROOT, -1, n_jobs=1, after=None))
+    if run.finished(ROOT):
+        record(run)
+
+
+if __name__ == "__main__":
+    main()
