@@ -7,7 +7,7 @@ Four parts (``--part``):
   steps of 2 simulator steps, ending on success): the demonstrators' own rates;
 * ``clone``: behaviour cloning alone (no env step) of ``td3_metaworld.yml``'s actor on 3, 10 and 50
   successful scripted episodes of IBRL's four tasks, with the cloning settings of
-  ``td3_metaworld_ibrl.yml`` (1000 epochs, no validation split), on 50 held-out placements: how far
+  ``td3_metaworld_demos.yml`` (IBRL's: 1000 epochs, no validation split), on 50 held-out placements: how far
   the demonstrations themselves generalise over new placements;
 * ``ibrl``: IBRL's four tasks (assembly, box-close, coffee-push, stick-pull) from **3**
   demonstrations, 40 000 env steps, seeds 1-5;
@@ -15,9 +15,9 @@ Four parts (``--part``):
   peg-insert-side, disassemble) from 10 demonstrations, 50 000 env steps, seeds 1-3.
 
 Every run is stock ``rl_zoo3.train`` with a shipped YAML (``--methods``): ``td3``
-(``hyperparams/td3_metaworld.yml``, vanilla), ``demos`` (``td3_metaworld_demos.yml``, the best
-demonstration method found), ``ibrl`` (``td3_metaworld_ibrl.yml``, IBRL as implemented here),
-``bc`` (``td3_metaworld_bc.yml``: the same demo buffer, starting from the clone, pre-heated, with the
+(``hyperparams/td3_metaworld.yml``, vanilla), ``ddpgfd`` (``td3_metaworld_ddpgfd.yml``, the DDPGfD
+demo buffer), ``ibrl`` (``td3_metaworld_demos.yml``: IBRL as implemented here, the best demonstration
+method found), ``bc`` (``td3_metaworld_bc.yml``: the same demo buffer, starting from the clone, pre-heated, with the
 Q-filtered BC term), the same TD3 settings but the demonstrations, and ``residual`` (``td3_metaworld_residual.yml``: residual
 TD3 on the scripted policy, which it queries at every step: not a few-demonstration method).
 rl_zoo3's own evaluation is off (its eval env is seeded like the training env, so it would replay
@@ -62,8 +62,8 @@ MORE_TASKS = (
 PARTS = {"ibrl": (IBRL_TASKS, 40_000, 5, 3), "more": (MORE_TASKS, 50_000, 3, 10)}  # tasks, steps, seeds, demos
 METHODS = {
     "td3": ("TD3 (vanilla)", "td3_metaworld.yml"),
-    "demos": ("TD3 + demonstrations (td3_metaworld_demos.yml)", "td3_metaworld_demos.yml"),
-    "ibrl": ("IBRL as implemented here", "td3_metaworld_ibrl.yml"),
+    "ddpgfd": ("TD3 + the DDPGfD demo buffer (td3_metaworld_ddpgfd.yml)", "td3_metaworld_ddpgfd.yml"),
+    "ibrl": ("IBRL as implemented here (td3_metaworld_demos.yml, the best found)", "td3_metaworld_demos.yml"),
     "bc": ("TD3 from the clone + Q-filtered BC term (td3_metaworld_bc.yml)", "td3_metaworld_bc.yml"),
     "residual": ("residual TD3 on the scripted policy (queried every step)", "td3_metaworld_residual.yml"),
 }

@@ -1,7 +1,7 @@
 """One exploratory run of a variant of a shipped Meta-World YAML entry, evaluated as the grid's runs are.
 
 ``python benchmarks/metaworld_pilot.py NAME --task assembly-v3 --seed 1 --set policy_kwargs="dict(...)"``
-trains ``rl_zoo3.train`` on the entry of ``--method``'s YAML (``td3_metaworld_ibrl.yml`` by default) with the
+trains ``rl_zoo3.train`` on the entry of ``--method``'s YAML (``td3_metaworld_demos.yml``, IBRL, by default) with the
 ``--set`` keys replaced, then evaluates its checkpoints, final model and (IBRL) proposals on the held-out
 placements of :mod:`metaworld_demos`. The run lives under ``benchmarks/results/metaworld_pilots`` (ignored by
 git, resumable: a finished run is only evaluated, a kept curve of the same entry not even that); the curve is kept in git under

@@ -1,6 +1,6 @@
 # Vanilla TD3 on Meta-World (MetaWorld-<task> ids: IBRL's set-up, 100 env steps of 2 simulator
 # steps, the sparse 0/1 reward, the episode ends on success; sb3_demos_envs.metaworld_tasks), the
-# baseline of hyperparams/td3_metaworld_demos.yml and td3_metaworld_ibrl.yml, which add the
+# baseline of hyperparams/td3_metaworld_demos.yml (IBRL) and td3_metaworld_ddpgfd.yml, which add the
 # demonstrations and nothing else. `pip install "sb3-demos[metaworld]"`.
 # Settings: IBRL's (its Meta-World config and code, hengyuan-hu/ibrl) wherever SB3's TD3 has the
 # knob: learning rate 1e-4, batch 256, gamma 0.99, tau 0.01, 3-step returns, exploration noise

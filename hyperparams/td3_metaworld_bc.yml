@@ -1,8 +1,8 @@
-# TD3 starting from the clone on Meta-World: hyperparams/td3_metaworld_demos.yml (td3_metaworld.yml's
+# TD3 starting from the clone on Meta-World: hyperparams/td3_metaworld_ddpgfd.yml (td3_metaworld.yml's
 # settings plus the same demo buffer) with the recipe that worked on LunarLanderContinuous
 # (hyperparams/td3_bc.yml's entry there), untuned on Meta-World:
 # - the actor cloned from the same demonstrations at the start (every demonstration, no validation
-#   split, 1000 epochs: td3_metaworld_ibrl.yml's cloning), learning_starts 0 (SB3's uniform
+#   split, 1000 epochs: td3_metaworld_demos.yml's (IBRL's) cloning), learning_starts 0 (SB3's uniform
 #   warm-up would replace the clone's actions);
 # - 2000 env steps of critic pre-heating (the clone acts with the exploration noise, its weights
 #   frozen), then the actor's learning rate 1e-4 warmed up from 0 over 2000 steps, and the

@@ -1,13 +1,23 @@
-# TD3 + the DDPGfD demonstration buffer on Meta-World: hyperparams/td3_metaworld.yml's settings,
-# unchanged, plus a few demonstrations of Meta-World's own scripted policy (--expert metaworld,
-# no noise, successful episodes only, collected and cached on the first run) kept in the buffer
-# for the whole run, a quarter of every batch (sb3_demos.DemoReplayBuffer), 3-step returns on
-# both parts (n_steps moves into the buffer's kwargs: SB3 ignores it with a custom buffer class).
-# 3 demonstrations on IBRL's four tasks, 10 on the eight others.
+# The best demonstration method found here on Meta-World (docs/benchmarks.md, "Meta-World"): IBRL
+# (Hu et al., 2024) as implemented here (sb3_demos.IBRLTD3Policy, sb3_demos.IBRLCallback), ahead of
+# the DDPGfD demo buffer (td3_metaworld_ddpgfd.yml), the clone start (td3_metaworld_bc.yml) and
+# vanilla TD3 (td3_metaworld.yml) on IBRL's four tasks from 3 demonstrations.
+# It is hyperparams/td3_metaworld_ddpgfd.yml (td3_metaworld.yml's settings plus the same demo
+# buffer) plus a frozen policy cloned from the same demonstrations that proposes an action beside
+# the RL actor; acting and the TD target take the proposal the critics value more. The cloning
+# uses every demonstration (no validation split: 3 episodes) for 1000 epochs (one batch each).
+# The IL policy also acts for the warm-up, the 5000 steps before learning_starts (warmup: il,
+# deterministic, no noise: IBRL's 50 warm-up episodes; vanilla acts at random there). From then on
+# the exploration noise goes on the RL actor's proposal before the selection, so an IL action that
+# wins is executed as it is (il_noise: false, IBRL's own acting; the 3-demonstration clone falls from
+# 0.55 to 0.05 success with noise std 0.1 on its actions). The critics
+# have LayerNorm, as IBRL's Meta-World critics do (IBRLTD3Policy's critic_layer_norm). Departure
+# from IBRL: the 3 demonstrations are a quarter of every batch (the demo buffer of
+# td3_metaworld_ddpgfd.yml), where IBRL preloads them into its replay at their natural share.
 
 MetaWorld-assembly-v3:
   n_timesteps: 40000
-  policy: "sb3_demos.RLPDTD3Policy"
+  policy: "sb3_demos.IBRLTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -33,10 +43,17 @@ MetaWorld-assembly-v3:
       <<: &scripted3 {expert: metaworld, n_episodes: 3, noise_std: 0.0, seed: 0, only_successful: true}
   callback:
     - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-assembly-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+        warmup: il
+        il_noise: false
 
 MetaWorld-box-close-v3:
   n_timesteps: 40000
-  policy: "sb3_demos.RLPDTD3Policy"
+  policy: "sb3_demos.IBRLTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -62,10 +79,17 @@ MetaWorld-box-close-v3:
       <<: *scripted3
   callback:
     - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-box-close-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+        warmup: il
+        il_noise: false
 
 MetaWorld-coffee-push-v3:
   n_timesteps: 40000
-  policy: "sb3_demos.RLPDTD3Policy"
+  policy: "sb3_demos.IBRLTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -91,10 +115,17 @@ MetaWorld-coffee-push-v3:
       <<: *scripted3
   callback:
     - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-coffee-push-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+        warmup: il
+        il_noise: false
 
 MetaWorld-stick-pull-v3:
   n_timesteps: 40000
-  policy: "sb3_demos.RLPDTD3Policy"
+  policy: "sb3_demos.IBRLTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -120,10 +151,17 @@ MetaWorld-stick-pull-v3:
       <<: *scripted3
   callback:
     - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-stick-pull-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+        warmup: il
+        il_noise: false
 
 MetaWorld-reach-v3:
   n_timesteps: 50000
-  policy: "sb3_demos.RLPDTD3Policy"
+  policy: "sb3_demos.IBRLTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -149,10 +187,17 @@ MetaWorld-reach-v3:
       <<: &scripted10 {expert: metaworld, n_episodes: 10, noise_std: 0.0, seed: 0, only_successful: true}
   callback:
     - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-reach-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+        warmup: il
+        il_noise: false
 
 MetaWorld-push-v3:
   n_timesteps: 50000
-  policy: "sb3_demos.RLPDTD3Policy"
+  policy: "sb3_demos.IBRLTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -178,10 +223,17 @@ MetaWorld-push-v3:
       <<: *scripted10
   callback:
     - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-push-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+        warmup: il
+        il_noise: false
 
 MetaWorld-pick-place-v3:
   n_timesteps: 50000
-  policy: "sb3_demos.RLPDTD3Policy"
+  policy: "sb3_demos.IBRLTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -207,10 +259,17 @@ MetaWorld-pick-place-v3:
       <<: *scripted10
   callback:
     - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-pick-place-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+        warmup: il
+        il_noise: false
 
 MetaWorld-door-open-v3:
   n_timesteps: 50000
-  policy: "sb3_demos.RLPDTD3Policy"
+  policy: "sb3_demos.IBRLTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -236,10 +295,17 @@ MetaWorld-door-open-v3:
       <<: *scripted10
   callback:
     - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-door-open-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+        warmup: il
+        il_noise: false
 
 MetaWorld-drawer-open-v3:
   n_timesteps: 50000
-  policy: "sb3_demos.RLPDTD3Policy"
+  policy: "sb3_demos.IBRLTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -265,10 +331,17 @@ MetaWorld-drawer-open-v3:
       <<: *scripted10
   callback:
     - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-drawer-open-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+        warmup: il
+        il_noise: false
 
 MetaWorld-hammer-v3:
   n_timesteps: 50000
-  policy: "sb3_demos.RLPDTD3Policy"
+  policy: "sb3_demos.IBRLTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -294,10 +367,17 @@ MetaWorld-hammer-v3:
       <<: *scripted10
   callback:
     - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-hammer-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+        warmup: il
+        il_noise: false
 
 MetaWorld-peg-insert-side-v3:
   n_timesteps: 50000
-  policy: "sb3_demos.RLPDTD3Policy"
+  policy: "sb3_demos.IBRLTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -323,10 +403,17 @@ MetaWorld-peg-insert-side-v3:
       <<: *scripted10
   callback:
     - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-peg-insert-side-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+        warmup: il
+        il_noise: false
 
 MetaWorld-disassemble-v3:
   n_timesteps: 50000
-  policy: "sb3_demos.RLPDTD3Policy"
+  policy: "sb3_demos.IBRLTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -352,3 +439,10 @@ MetaWorld-disassemble-v3:
       <<: *scripted10
   callback:
     - sb3_demos.DemoBufferCallback
+    - sb3_demos.IBRLCallback:
+        demos: *demos-disassemble-v3
+        n_epochs: 1000
+        validation_fraction: 0.0
+        progress_bar: false
+        warmup: il
+        il_noise: false

@@ -20,10 +20,10 @@ pytestmark = pytest.mark.integration
 ENV_ID = "MetaWorld-coffee-push-v3"
 
 
-def test_ibrl_yaml_collects_3_scripted_demos_trains_and_enjoys(repo: Path, tmp_path: Path) -> None:
+def test_the_demos_yaml_ibrl_collects_3_scripted_demos_trains_and_enjoys(repo: Path, tmp_path: Path) -> None:
     run(
         ["-m", "rl_zoo3.train", "--algo", "td3", "--env", ENV_ID, "--gym-packages", "sb3_demos_envs",
-         "--conf-file", str(repo / "hyperparams" / "td3_metaworld_ibrl.yml"), "-n", "300", "--seed", "1",
+         "--conf-file", str(repo / "hyperparams" / "td3_metaworld_demos.yml"), "-n", "300", "--seed", "1",
          "--hyperparams", "learning_starts:100", "--eval-freq", "-1", "--save-replay-buffer", "--log-folder", "logs"],
         tmp_path,
     )  # fmt: skip
@@ -56,8 +56,8 @@ def test_ibrl_yaml_collects_3_scripted_demos_trains_and_enjoys(repo: Path, tmp_p
 def test_the_demo_yamls_add_only_the_demonstrations_to_the_vanilla_one(repo: Path) -> None:
     vanilla = yaml.safe_load((repo / "hyperparams" / "td3_metaworld.yml").read_text())
     for name, extra_policy in (
-        ("td3_metaworld_demos.yml", "sb3_demos.RLPDTD3Policy"),
-        ("td3_metaworld_ibrl.yml", "sb3_demos.IBRLTD3Policy"),
+        ("td3_metaworld_ddpgfd.yml", "sb3_demos.RLPDTD3Policy"),
+        ("td3_metaworld_demos.yml", "sb3_demos.IBRLTD3Policy"),  # the best found: IBRL
     ):
         with_demos = yaml.safe_load((repo / "hyperparams" / name).read_text())
         assert set(with_demos) == set(vanilla) and len(vanilla) == 12
@@ -75,7 +75,7 @@ def test_the_demo_yamls_add_only_the_demonstrations_to_the_vanilla_one(repo: Pat
 
 
 def test_the_clone_start_yaml_is_the_demo_yaml_plus_the_clone_recipe(repo: Path) -> None:
-    demos = yaml.safe_load((repo / "hyperparams" / "td3_metaworld_demos.yml").read_text())
+    demos = yaml.safe_load((repo / "hyperparams" / "td3_metaworld_ddpgfd.yml").read_text())
     clone = yaml.safe_load((repo / "hyperparams" / "td3_metaworld_bc.yml").read_text())
     assert set(clone) == set(demos)
     for env_id, settings in demos.items():
@@ -117,7 +117,7 @@ def test_the_clone_start_yaml_acts_as_the_clone_while_pre_heating(repo: Path, tm
 
 
 @pytest.mark.parametrize(
-    ("conf", "buffer_class"), [("td3_metaworld.yml", "NStepReplayBuffer"), ("td3_metaworld_demos.yml", "DemoReplayBuffer")]
+    ("conf", "buffer_class"), [("td3_metaworld.yml", "NStepReplayBuffer"), ("td3_metaworld_ddpgfd.yml", "DemoReplayBuffer")]
 )
 def test_vanilla_and_demo_yamls_train_with_3_step_returns(conf: str, buffer_class: str, repo: Path, tmp_path: Path) -> None:
     run(

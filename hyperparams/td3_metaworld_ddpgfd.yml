@@ -1,20 +1,13 @@
-# IBRL (Hu et al., 2024) as implemented here (sb3_demos.IBRLTD3Policy, sb3_demos.IBRLCallback) on
-# Meta-World: hyperparams/td3_metaworld_demos.yml (td3_metaworld.yml's settings plus the same demo
-# buffer) plus a frozen policy cloned from the same demonstrations that proposes an action beside
-# the RL actor; acting and the TD target take the proposal the critics value more. The cloning
-# uses every demonstration (no validation split: 3 episodes) for 1000 epochs (one batch each).
-# The IL policy also acts for the warm-up, the 5000 steps before learning_starts (warmup: il,
-# deterministic, no noise: IBRL's 50 warm-up episodes; vanilla acts at random there). From then on
-# the exploration noise goes on the RL actor's proposal before the selection, so an IL action that
-# wins is executed as it is (il_noise: false, IBRL's own acting; the 3-demonstration clone falls from
-# 0.55 to 0.05 success with noise std 0.1 on its actions). The critics
-# have LayerNorm, as IBRL's Meta-World critics do (IBRLTD3Policy's critic_layer_norm). Departure
-# from IBRL: the 3 demonstrations are a quarter of every batch (the demo buffer of
-# td3_metaworld_demos.yml), where IBRL preloads them into its replay at their natural share.
+# TD3 + the DDPGfD demonstration buffer on Meta-World: hyperparams/td3_metaworld.yml's settings,
+# unchanged, plus a few demonstrations of Meta-World's own scripted policy (--expert metaworld,
+# no noise, successful episodes only, collected and cached on the first run) kept in the buffer
+# for the whole run, a quarter of every batch (sb3_demos.DemoReplayBuffer), 3-step returns on
+# both parts (n_steps moves into the buffer's kwargs: SB3 ignores it with a custom buffer class).
+# 3 demonstrations on IBRL's four tasks, 10 on the eight others.
 
 MetaWorld-assembly-v3:
   n_timesteps: 40000
-  policy: "sb3_demos.IBRLTD3Policy"
+  policy: "sb3_demos.RLPDTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -40,17 +33,10 @@ MetaWorld-assembly-v3:
       <<: &scripted3 {expert: metaworld, n_episodes: 3, noise_std: 0.0, seed: 0, only_successful: true}
   callback:
     - sb3_demos.DemoBufferCallback
-    - sb3_demos.IBRLCallback:
-        demos: *demos-assembly-v3
-        n_epochs: 1000
-        validation_fraction: 0.0
-        progress_bar: false
-        warmup: il
-        il_noise: false
 
 MetaWorld-box-close-v3:
   n_timesteps: 40000
-  policy: "sb3_demos.IBRLTD3Policy"
+  policy: "sb3_demos.RLPDTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -76,17 +62,10 @@ MetaWorld-box-close-v3:
       <<: *scripted3
   callback:
     - sb3_demos.DemoBufferCallback
-    - sb3_demos.IBRLCallback:
-        demos: *demos-box-close-v3
-        n_epochs: 1000
-        validation_fraction: 0.0
-        progress_bar: false
-        warmup: il
-        il_noise: false
 
 MetaWorld-coffee-push-v3:
   n_timesteps: 40000
-  policy: "sb3_demos.IBRLTD3Policy"
+  policy: "sb3_demos.RLPDTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -112,17 +91,10 @@ MetaWorld-coffee-push-v3:
       <<: *scripted3
   callback:
     - sb3_demos.DemoBufferCallback
-    - sb3_demos.IBRLCallback:
-        demos: *demos-coffee-push-v3
-        n_epochs: 1000
-        validation_fraction: 0.0
-        progress_bar: false
-        warmup: il
-        il_noise: false
 
 MetaWorld-stick-pull-v3:
   n_timesteps: 40000
-  policy: "sb3_demos.IBRLTD3Policy"
+  policy: "sb3_demos.RLPDTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -148,17 +120,10 @@ MetaWorld-stick-pull-v3:
       <<: *scripted3
   callback:
     - sb3_demos.DemoBufferCallback
-    - sb3_demos.IBRLCallback:
-        demos: *demos-stick-pull-v3
-        n_epochs: 1000
-        validation_fraction: 0.0
-        progress_bar: false
-        warmup: il
-        il_noise: false
 
 MetaWorld-reach-v3:
   n_timesteps: 50000
-  policy: "sb3_demos.IBRLTD3Policy"
+  policy: "sb3_demos.RLPDTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -184,17 +149,10 @@ MetaWorld-reach-v3:
       <<: &scripted10 {expert: metaworld, n_episodes: 10, noise_std: 0.0, seed: 0, only_successful: true}
   callback:
     - sb3_demos.DemoBufferCallback
-    - sb3_demos.IBRLCallback:
-        demos: *demos-reach-v3
-        n_epochs: 1000
-        validation_fraction: 0.0
-        progress_bar: false
-        warmup: il
-        il_noise: false
 
 MetaWorld-push-v3:
   n_timesteps: 50000
-  policy: "sb3_demos.IBRLTD3Policy"
+  policy: "sb3_demos.RLPDTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -220,17 +178,10 @@ MetaWorld-push-v3:
       <<: *scripted10
   callback:
     - sb3_demos.DemoBufferCallback
-    - sb3_demos.IBRLCallback:
-        demos: *demos-push-v3
-        n_epochs: 1000
-        validation_fraction: 0.0
-        progress_bar: false
-        warmup: il
-        il_noise: false
 
 MetaWorld-pick-place-v3:
   n_timesteps: 50000
-  policy: "sb3_demos.IBRLTD3Policy"
+  policy: "sb3_demos.RLPDTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -256,17 +207,10 @@ MetaWorld-pick-place-v3:
       <<: *scripted10
   callback:
     - sb3_demos.DemoBufferCallback
-    - sb3_demos.IBRLCallback:
-        demos: *demos-pick-place-v3
-        n_epochs: 1000
-        validation_fraction: 0.0
-        progress_bar: false
-        warmup: il
-        il_noise: false
 
 MetaWorld-door-open-v3:
   n_timesteps: 50000
-  policy: "sb3_demos.IBRLTD3Policy"
+  policy: "sb3_demos.RLPDTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -292,17 +236,10 @@ MetaWorld-door-open-v3:
       <<: *scripted10
   callback:
     - sb3_demos.DemoBufferCallback
-    - sb3_demos.IBRLCallback:
-        demos: *demos-door-open-v3
-        n_epochs: 1000
-        validation_fraction: 0.0
-        progress_bar: false
-        warmup: il
-        il_noise: false
 
 MetaWorld-drawer-open-v3:
   n_timesteps: 50000
-  policy: "sb3_demos.IBRLTD3Policy"
+  policy: "sb3_demos.RLPDTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -328,17 +265,10 @@ MetaWorld-drawer-open-v3:
       <<: *scripted10
   callback:
     - sb3_demos.DemoBufferCallback
-    - sb3_demos.IBRLCallback:
-        demos: *demos-drawer-open-v3
-        n_epochs: 1000
-        validation_fraction: 0.0
-        progress_bar: false
-        warmup: il
-        il_noise: false
 
 MetaWorld-hammer-v3:
   n_timesteps: 50000
-  policy: "sb3_demos.IBRLTD3Policy"
+  policy: "sb3_demos.RLPDTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -364,17 +294,10 @@ MetaWorld-hammer-v3:
       <<: *scripted10
   callback:
     - sb3_demos.DemoBufferCallback
-    - sb3_demos.IBRLCallback:
-        demos: *demos-hammer-v3
-        n_epochs: 1000
-        validation_fraction: 0.0
-        progress_bar: false
-        warmup: il
-        il_noise: false
 
 MetaWorld-peg-insert-side-v3:
   n_timesteps: 50000
-  policy: "sb3_demos.IBRLTD3Policy"
+  policy: "sb3_demos.RLPDTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -400,17 +323,10 @@ MetaWorld-peg-insert-side-v3:
       <<: *scripted10
   callback:
     - sb3_demos.DemoBufferCallback
-    - sb3_demos.IBRLCallback:
-        demos: *demos-peg-insert-side-v3
-        n_epochs: 1000
-        validation_fraction: 0.0
-        progress_bar: false
-        warmup: il
-        il_noise: false
 
 MetaWorld-disassemble-v3:
   n_timesteps: 50000
-  policy: "sb3_demos.IBRLTD3Policy"
+  policy: "sb3_demos.RLPDTD3Policy"
   learning_rate: !!float 1e-4
   buffer_size: 100000
   batch_size: 256
@@ -436,10 +352,3 @@ MetaWorld-disassemble-v3:
       <<: *scripted10
   callback:
     - sb3_demos.DemoBufferCallback
-    - sb3_demos.IBRLCallback:
-        demos: *demos-disassemble-v3
-        n_epochs: 1000
-        validation_fraction: 0.0
-        progress_bar: false
-        warmup: il
-        il_noise: false
