@@ -18,9 +18,8 @@ def check_number(name: str, value: Any, low: float = 0.0, *, strict: bool = Fals
     :return: the value as a float
     """
     bound = f"> {low:g}" if strict else f">= {low:g}"
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ValueError(f"`{name}` must be a finite number {bound}, got {value!r}")
-    if value < low or (strict and value == low):
+    number = not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
+    if not number or value < low or (strict and value == low):
         raise ValueError(f"`{name}` must be a finite number {bound}, got {value!r}")
     return float(value)
 
