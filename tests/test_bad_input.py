@@ -1,4 +1,8 @@
-"""docs/bad_input.md's table through the real ``sb3-demos`` command: one line, exit 2, nothing left behind; Ctrl-C."""
+"""docs/bad_input.md's table through the real ``sb3-demos`` command: one line, exit 2, nothing left behind; Ctrl-C.
+
+The table's commands run as ``python -m sb3_demos.cli`` through :mod:`launcher`; the Ctrl-C ones in
+process groups of their own.
+"""
 
 from __future__ import annotations
 
@@ -14,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
+from launcher import run_module
 
 from sb3_demos.data.collection import collect_demos
 from sb3_demos.hyperparams import get_path
@@ -56,9 +62,7 @@ def test_bad_input_gives_one_line(arguments: str, message: str, fixtures: Path, 
     before = sorted(path.name for path in work.iterdir())
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     env.pop("SB3_DEMOS_DEBUG", None)
-    done = subprocess.run(
-        [*SB3_DEMOS, *shlex.split(arguments)], cwd=work, env=env, capture_output=True, text=True, timeout=120
-    )
+    done = run_module("sb3_demos.cli", shlex.split(arguments), work, env, timeout=120)
     command = arguments.split()[0]
     assert "Traceback" not in done.stderr and done.returncode == 2, done.stderr[-3000:]
     lines = done.stderr.splitlines()
@@ -106,7 +110,11 @@ def test_ctrl_c_exits_130_with_one_line_and_leaves_nothing(n_envs: int, tmp_path
 
 
 def test_ctrl_c_in_tune_exits_130_after_rl_zoo3_stops_the_study(tmp_path: Path) -> None:
-    shutil.copy(get_path("td3_ddpgfd"), tmp_path / "td3_ddpgfd.yml")
+    # the shipped entry with a 20-episode recipe: the trial starts training a few seconds in
+    entries = yaml.safe_load(get_path("td3_ddpgfd").read_text())
+    entry = entries["ReacherPenaltySparse-v0"]
+    entry["replay_buffer_kwargs"]["demos"].update(n_episodes=20, path="demos/ReacherPenaltySparse-v0_ik_20.npz")
+    (tmp_path / "td3_ddpgfd.yml").write_text(yaml.safe_dump({"ReacherPenaltySparse-v0": entry}))
     process = subprocess.Popen(
         [*SB3_DEMOS, "tune", "--algo", "td3", "--env", "ReacherPenaltySparse-v0", "--conf-file", "td3_ddpgfd.yml",
          "-n", "1000000", "--n-trials", "1", "--log-folder", "logs"],

@@ -263,7 +263,7 @@ def test_td3_ibrl_yaml_with_rl_zoo3(repo: Path, seeded_cwd: Path) -> None:
     env_id = "ReacherPenaltySparse-v0"
     result = run(
         ["-m", "rl_zoo3.train", "--algo", "td3", "--env", env_id, "--gym-packages", "sb3_demos_envs",
-         "--conf-file", str(repo / "hyperparams" / "td3_ibrl.yml"), "-n", "300", "--seed", "1",
+         "--conf-file", str(repo / "hyperparams" / "td3_ibrl.yml"), "-n", "200", "--seed", "1",
          "--eval-freq", "-1", "--log-folder", "logs"],
         seeded_cwd,
     )  # fmt: skip

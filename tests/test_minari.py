@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
-import sys
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from launcher import run_module
 
 import sb3_demos_envs  # noqa: F401
 from sb3_demos.data import minari_datasets
@@ -154,7 +155,7 @@ def test_recipe_collects_into_minari_once_and_checks_it() -> None:
 
 
 def run_cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "sb3_demos.cli", *args], cwd=cwd, capture_output=True, text=True)
+    return run_module("sb3_demos.cli", list(args), cwd, dict(os.environ))
 
 
 def test_cli_collect_convert_info(tmp_path: Path) -> None:

@@ -17,6 +17,7 @@ from typing import Any
 import optuna
 import pytest
 import yaml
+from launcher import run_module
 
 import sb3_demos_envs  # noqa: F401  (registers the ids)
 
@@ -236,12 +237,13 @@ def test_two_workers_share_a_postgresql_study(seeded_cwd: Path, postgres: str) -
 
 @pytest.mark.integration
 def test_stock_rl_zoo3_optimize_still_works(seeded_cwd: Path) -> None:
-    done = subprocess.run(
-        [sys.executable, "-m", "rl_zoo3.train", "--algo", "td3", "--env", ENV_ID, "--gym-packages", "sb3_demos_envs",
+    done = run_module(
+        "rl_zoo3.train",
+        ["--algo", "td3", "--env", ENV_ID, "--gym-packages", "sb3_demos_envs",
          "--conf-file", str(REPO / "hyperparams" / "td3_ddpgfd.yml"), "-optimize", "--n-trials", "1", "-n", "150",
          "--n-evaluations", "1", "--eval-episodes", "1", "--no-optim-plots", "--log-folder", "logs",
          "--storage", f"sqlite:///{seeded_cwd}/stock.db", "--study-name", "stock"],
-        cwd=seeded_cwd, capture_output=True, text=True, timeout=600, env={**os.environ, "OMP_NUM_THREADS": "1"},
+        seeded_cwd, {**os.environ, "OMP_NUM_THREADS": "1"},
     )  # fmt: skip
     assert done.returncode == 0, done.stderr[-3000:]
     assert "Number of finished trials:  1" in done.stdout

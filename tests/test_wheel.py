@@ -9,6 +9,7 @@ running the ``.pth`` files inside it, and the editable install is one of those.
 from __future__ import annotations
 
 import os
+import shutil
 import site
 import subprocess
 import sys
@@ -50,7 +51,9 @@ def run_in(bin_dir: Path, args: list[str], cwd: Path) -> subprocess.CompletedPro
     return result
 
 
-def test_installed_wheel_runs_quickstart_and_bc_from_an_empty_directory(wheel_venv: Path, tmp_path: Path) -> None:
+def test_installed_wheel_runs_quickstart_and_bc_from_an_empty_directory(
+    wheel_venv: Path, tmp_path: Path, shipped_demos: Path
+) -> None:
     python = str(wheel_venv / "python")
     where = run_in(wheel_venv, [python, "-c", "import sb3_demos, sb3_demos_envs; print(sb3_demos.__file__)"], tmp_path)
     assert where.stdout.strip().startswith(str(wheel_venv.parent))  # the wheel's copy, not the checkout
@@ -58,13 +61,15 @@ def test_installed_wheel_runs_quickstart_and_bc_from_an_empty_directory(wheel_ve
     shipped = run_in(wheel_venv, [str(wheel_venv / "sb3-demos"), "hyperparams", "td3_ddpgfd"], tmp_path).stdout.strip()
     assert shipped.startswith(str(wheel_venv.parent)) and Path(shipped).is_file()
 
+    # the quickstart's demo file, as its YAML would collect it (test_zoo_bc shows a run collecting it)
+    shutil.copytree(shipped_demos / "demos", tmp_path / "qs" / "demos")
     quickstart = [python, "-m", "sb3_demos.cli.quickstart", "--output", "qs", "--n-timesteps", "300", "--eval-episodes", "2"]
     result = run_in(wheel_venv, quickstart, tmp_path)
     assert "TD3 + demo buffer  success" in result.stdout and "IK expert          success 100.0%" in result.stdout
     assert Image.open(tmp_path / "qs" / "learning_curve.png").size[0] > 300
     assert Image.open(tmp_path / "qs" / "arm.gif").n_frames > 5  # PIL merges identical frames (the arm at rest)
     demos = tmp_path / "qs" / "demos" / "ReacherPenaltySparse-v0_ik_1000.npz"
-    assert demos.exists()
+    assert demos.read_bytes() == (shipped_demos / "demos" / demos.name).read_bytes()  # the cached recipe, used as is
 
     bc = run_in(
         wheel_venv,

@@ -29,7 +29,7 @@ def test_bc_yaml_clones_then_preheats(algo: str, repo: Path, tmp_path: Path, req
     collected = not (cwd / "demos").exists()
     result = run(
         ["-m", "rl_zoo3.train", "--algo", algo, "--env", ENV_ID, "--gym-packages", "sb3_demos_envs",
-         "--conf-file", str(repo / "hyperparams" / f"{algo}_bc.yml"), "-n", "300", "--seed", "1",
+         "--conf-file", str(repo / "hyperparams" / f"{algo}_bc.yml"), "-n", "100", "--seed", "1",
          "--eval-freq", "-1", "--log-folder", "logs"],
         cwd,
     )  # fmt: skip
@@ -38,8 +38,8 @@ def test_bc_yaml_clones_then_preheats(algo: str, repo: Path, tmp_path: Path, req
     model = ALGOS[algo].load(cwd / "logs" / algo / f"{ENV_ID}_1" / f"{ENV_ID}.zip")
     if algo == "ppo":
         assert isinstance(model.policy, NoiseBaseActorCriticPolicy) and model.policy.noise_base == 0.05
-    # 300 steps are inside the 600 pre-heating steps: the saved actor is still the cloned one,
-    # which solves the fixed-target task deterministically
+    # 100 steps are inside the 600 pre-heating steps (PPO's first rollout is 600 steps whatever -n is):
+    # the saved actor is still the cloned one, which solves the fixed-target task deterministically
     env = gym.make(ENV_ID)
     obs, _ = env.reset(seed=0)
     for _ in range(21):

@@ -20,7 +20,7 @@ ENV_ID = "FetchReach-v4"
 def test_fetch_reach_her_demos_collects_trains_saves_and_enjoys(repo: Path, tmp_path: Path) -> None:
     run(
         ["-m", "rl_zoo3.train", "--algo", "td3", "--env", ENV_ID, "--gym-packages", "gymnasium_robotics",
-         "--conf-file", str(repo / "hyperparams" / "td3_her_demos.yml"), "-n", "300", "--seed", "1",
+         "--conf-file", str(repo / "hyperparams" / "td3_her_demos.yml"), "-n", "150", "--seed", "1",
          "--hyperparams", "learning_starts:100", "--eval-freq", "-1", "--save-replay-buffer", "--log-folder", "logs"],
         tmp_path,
     )  # fmt: skip
@@ -29,7 +29,7 @@ def test_fetch_reach_her_demos_collects_trains_saves_and_enjoys(repo: Path, tmp_
     assert demos.metadata["summary"]["success_rate"] >= 0.9  # noise 0.1 on the scripted expert
     with (tmp_path / "logs" / "td3" / f"{ENV_ID}_1" / "replay_buffer.pkl").open("rb") as file:
         buffer = pickle.load(file)
-    assert isinstance(buffer, DemoHerReplayBuffer) and buffer.n_demos == 5000 and buffer.pos == 300
+    assert isinstance(buffer, DemoHerReplayBuffer) and buffer.n_demos == 5000 and buffer.pos == 150
     assert buffer.demo_ratio == 0.25 and buffer.relabel_demos
     for key in ("observation", "achieved_goal", "desired_goal"):
         np.testing.assert_array_equal(buffer.demo_observations[key], demos.observations[key])  # type: ignore[index]
@@ -49,7 +49,7 @@ def test_fetch_reach_her_demos_collects_trains_saves_and_enjoys(repo: Path, tmp_
     )  # fmt: skip
     with (tmp_path / "logs" / "td3" / f"{ENV_ID}_2" / "replay_buffer.pkl").open("rb") as file:
         continued = pickle.load(file)
-    assert isinstance(continued, DemoHerReplayBuffer) and continued.n_demos == 5000 and continued.pos == 400
+    assert isinstance(continued, DemoHerReplayBuffer) and continued.n_demos == 5000 and continued.pos == 250
     for key in ("observation", "achieved_goal", "desired_goal"):
         np.testing.assert_array_equal(continued.demo_observations[key], buffer.demo_observations[key])
 

@@ -1,4 +1,4 @@
-"""Short real rl_zoo3 runs in subprocesses, each from an empty working directory."""
+"""Short real rl_zoo3 runs, each a process of its own (:mod:`launcher`), each from an empty working directory."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+from launcher import run_module
 from stable_baselines3 import TD3, HerReplayBuffer
 
 import sb3_demos_envs  # noqa: F401  (registers the ids in this process)
@@ -18,9 +19,13 @@ pytestmark = pytest.mark.integration
 
 
 def run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
+    """``python *args`` in ``cwd``; ``-m <module> ...`` through :func:`launcher.run_module` (no import cost)."""
     # one torch thread per run: two xdist workers already fill the two cores
     env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy", "OMP_NUM_THREADS": "1"}
-    result = subprocess.run([sys.executable, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=600)
+    if args[0] == "-m":
+        result = run_module(args[1], args[2:], cwd, env)
+    else:
+        result = subprocess.run([sys.executable, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     return result
 
