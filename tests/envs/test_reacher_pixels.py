@@ -21,6 +21,7 @@ def test_the_image_shows_the_state(image_size: int) -> None:
     env = gym.make("ReacherPenaltyRandomPixels-v0", image_size=image_size)
     unwrapped = env.unwrapped
     assert isinstance(unwrapped, ReacherPenaltyPixelsEnv)
+    env.action_space.seed(0)  # unseeded, 23 runs in 3000 ended with the end effector on the zone's centre
     obs, info = env.reset(seed=3)
     assert obs.shape == (image_size, image_size, 3) and obs.dtype == np.uint8 and env.observation_space.contains(obs)
     for _ in range(5):
