@@ -13,6 +13,20 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 REPO = Path(__file__).resolve().parents[1]
 
 
+@pytest.fixture(scope="session", autouse=True)
+def sb3_log_folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One folder for the logger folders SB3 makes on every ``learn`` without a log folder.
+
+    SB3's ``configure(folder=None)`` creates ``$TMPDIR/SB3-<date>`` (empty unless logging to files)
+    for each run; a test session made about 700 of them in /tmp. With ``SB3_LOGDIR`` they all go to
+    this one, under pytest's own temporary folders (subprocesses inherit it).
+    """
+    folder = tmp_path_factory.getbasetemp() / "sb3_logs"
+    folder.mkdir(exist_ok=True)
+    os.environ.setdefault("SB3_LOGDIR", str(folder))
+    return folder
+
+
 @pytest.fixture
 def repo() -> Path:
     return REPO
