@@ -193,8 +193,9 @@ def test_actor_learning_rate_survives_sb3_reset(algo: type[BaseAlgorithm]) -> No
     model.learn(50, callback=ActorLearningRateCallback(1e-4))
     assert rates["actor"] and set(rates["actor"]) == {1e-4}
     assert set(rates["critic"]) == {1e-3}
-    with pytest.raises(ValueError, match="learning_rate"):
-        ActorLearningRateCallback(0.0)
+    for rate in (0.0, -1e-4, float("nan"), float("inf"), True):
+        with pytest.raises(ValueError, match=r"`learning_rate` must be a finite number > 0, got"):
+            ActorLearningRateCallback(rate)
     with pytest.raises(TypeError, match="DDPG, TD3, SAC and TQC"):
         PPO("MlpPolicy", gym.make(ENV_ID), n_steps=64).learn(64, callback=ActorLearningRateCallback(1e-4))
 

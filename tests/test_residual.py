@@ -114,8 +114,9 @@ def test_bad_inputs() -> None:
         env.step(np.array([np.nan, 0, 0]))
     with pytest.raises(ValueError, match="shape"):
         env.step(np.zeros(2))
-    with pytest.raises(ValueError, match="residual_scale"):
-        ResidualActionWrapper(gym.make(ENV_ID), residual_scale=0.0)
+    for scale in (0.0, -0.1, float("nan"), float("inf"), True, "0.2"):
+        with pytest.raises(ValueError, match=r"`residual_scale` must be a finite number > 0, got"):
+            ResidualActionWrapper(gym.make(ENV_ID), residual_scale=scale)  # type: ignore[arg-type]
     with pytest.raises(TypeError, match="Box action space"):
         ResidualActionWrapper(gym.make("CartPole-v1"))
     with pytest.raises(ValueError, match="unknown expert"):

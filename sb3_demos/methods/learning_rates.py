@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import math
-
 from stable_baselines3.common.callbacks import BaseCallback
 from torch.utils.hooks import RemovableHandle
 
+from sb3_demos.arguments import check_number
 from sb3_demos.methods.actor_critic import actor_optimizer, is_off_policy
 
 
@@ -33,10 +32,7 @@ class ActorLearningRateCallback(BaseCallback):
 
     def __init__(self, learning_rate: float, warmup_steps: int = 0, warmup_start: int = 0, verbose: int = 0) -> None:
         super().__init__(verbose)
-        if isinstance(learning_rate, bool) or not isinstance(learning_rate, (int, float)) or not math.isfinite(learning_rate):
-            raise ValueError(f"`learning_rate` must be a finite number, got {learning_rate!r}")
-        if learning_rate <= 0:
-            raise ValueError(f"`learning_rate` must be > 0, got {learning_rate}")
+        check_number("learning_rate", learning_rate, strict=True)
         for name, value in (("warmup_steps", warmup_steps), ("warmup_start", warmup_start)):
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                 raise ValueError(f"`{name}` must be an integer >= 0, got {value!r}")

@@ -11,6 +11,7 @@ from gymnasium import spaces
 
 from stable_baselines3.common.vec_env import VecEnv
 
+from sb3_demos.arguments import check_number
 from sb3_demos.data.demos import DemoDataset
 from sb3_demos.data.env_layout import demos_for_wrappers
 from sb3_demos.data.experts import Predictor, load_expert
@@ -59,10 +60,7 @@ class ResidualActionWrapper(gym.Wrapper):
         action_space = env.action_space
         if not isinstance(action_space, spaces.Box):
             raise TypeError(f"ResidualActionWrapper needs a Box action space, got {action_space}")
-        if isinstance(residual_scale, bool) or not isinstance(residual_scale, (int, float)) or not residual_scale > 0:
-            raise ValueError(f"`residual_scale` must be a number > 0, got {residual_scale!r}")
-        if not np.isfinite(residual_scale):
-            raise ValueError(f"`residual_scale` must be finite, got {residual_scale!r}")
+        check_number("residual_scale", residual_scale, strict=True)
         if observe_base_action and not isinstance(env.observation_space, spaces.Box):
             raise TypeError("`observe_base_action` needs a Box observation space")
         self.base: Predictor = load_expert(base, env)
