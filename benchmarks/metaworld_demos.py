@@ -169,15 +169,32 @@ def record(run: Run) -> None:
     data = kept(method, task, run.seed)
     if not run.finished(RESULTS) or complete(data, method):
         return
-    envs = make_envs(task, N_CURVE, method)
     if data is None:
-        data = checkpoint_success(run, RESULTS, envs, SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED))
-        data["entry"] = shipped_entry(method, task)
-    if method == "ibrl":
-        data.update(proposal_curves(run, RESULTS, envs, SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED)))
+        data = {"entry": shipped_entry(method, task), **evaluate(run, RESULTS, task, method)}
+    else:
+        data = evaluate(run, RESULTS, task, method, data)
     path = curve_path(method, task, run.seed)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data))
+
+
+def evaluate(run: Run, root: Path, task: str, method: str, data: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The grid's evaluation of a finished run (its checkpoints on N_CURVE held-out placements, the final model on
+    N_FINAL others); an IBRL run also gets :func:`ibrl_proposals.proposal_curves` on the same placements.
+
+    :param run: the run, finished under ``root``
+    :param root: the folder holding its logs
+    :param task: the Meta-World task
+    :param method: the method key (:data:`METHODS`): the placements are made through its YAML's wrapper
+    :param data: a curve already measured, to complete with the proposal curves only
+    :return: the curve
+    """
+    envs = make_envs(task, N_CURVE, method)
+    if data is None:
+        data = checkpoint_success(run, root, envs, SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED))
+    if method == "ibrl":
+        data.update(proposal_curves(run, root, envs, SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED)))
+    return data
 
 
 def record_apart(run: Run) -> None:

@@ -16,10 +16,9 @@ import json
 from pathlib import Path
 
 import yaml
-from ibrl_proposals import proposal_curves
-from metaworld_demos import CURVE_SEED, FINAL_SEED, IBRL_TASKS, METHODS, N_CURVE, N_FINAL, PARTS, RECORDED, SAVE_FREQ
-from metaworld_demos import env_id, make_envs
-from zoo_runs import Run, checkpoint_success, run_all, shipped_settings, write_variant
+from metaworld_demos import IBRL_TASKS, METHODS, PARTS, RECORDED, SAVE_FREQ
+from metaworld_demos import env_id, evaluate
+from zoo_runs import Run, run_all, shipped_settings, write_variant
 
 ROOT = Path(__file__).resolve().parent / "results" / "metaworld_pilots"
 
@@ -44,11 +43,7 @@ def main() -> None:
     run = Run("td3", env_id(args.task), conf, args.seed, n_timesteps, label, extra=("--save-freq", str(SAVE_FREQ)))
 
     def record(run: Run) -> None:
-        envs = make_envs(args.task, N_CURVE, args.method)
-        data = checkpoint_success(run, ROOT, envs, SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED))
-        if args.method == "ibrl":
-            data.update(proposal_curves(run, ROOT, envs, SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED)))
-        data["entry"] = settings
+        data = {**evaluate(run, ROOT, args.task, args.method), "entry": settings}
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps(data))
         print(f"{label} seed {args.seed}: final {data['final']:.2f}, peak {max(data['success']):.2f} -> {path}")
