@@ -26,7 +26,6 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from sb3_demos_envs.kinematics import forward_kinematics, jacobian
 from sb3_demos_envs.layout import ArenaLayout
 
 
@@ -161,14 +160,20 @@ class IKExpert:
 
     # -- inverse kinematics ------------------------------------------------------------------
     def _solve(self, angles: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        # damped least squares; kinematics.forward_kinematics (its end effector) and kinematics.jacobian
+        # inlined to share one sin/cos per iteration: the same floating-point operations, bitwise the same
+        # result (tests/envs/test_expert.py), 1.4-2.5x faster
         q = angles.copy()
-        damping_sq = self.damping**2
+        damping = self.damping**2 * np.eye(2)
+        lengths, base = self._lengths, self._base
         for _ in range(self.ik_iterations):
-            error = goal - forward_kinematics(q, self._lengths, self._base)[-1]
+            phi = np.cumsum(q)
+            sin, cos = np.sin(phi), np.cos(phi)
+            error = goal - (base + np.stack(((-sin * lengths).cumsum(), (cos * lengths).cumsum()), axis=-1)[-1])
             if error @ error < 1e-4:
                 break
-            jac = jacobian(q, self._lengths)
-            q = q + jac.T @ np.linalg.solve(jac @ jac.T + damping_sq * np.eye(2), error)
+            jac = np.stack(((-cos * lengths)[::-1].cumsum()[::-1], (-sin * lengths)[::-1].cumsum()[::-1]))
+            q = q + jac.T @ np.linalg.solve(jac @ jac.T + damping, error)
         return q - angles
 
     def act(self, angles: np.ndarray, end_effector: np.ndarray, target: np.ndarray) -> np.ndarray:

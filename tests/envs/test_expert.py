@@ -8,6 +8,7 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_demos_envs import IKExpert, ReacherPenaltyEnv
+from sb3_demos_envs.kinematics import forward_kinematics, jacobian
 
 
 def run_episodes(env: gym.Env, expert: IKExpert, n_episodes: int) -> tuple[float, float]:
@@ -119,3 +120,21 @@ def test_reads_geometry_from_the_env() -> None:
     expert = IKExpert(env)
     assert expert.layout is env.layout
     assert np.isclose(expert.max_joint_step, np.radians(10.0))
+
+
+@pytest.mark.parametrize("env_id", ["ReacherPenaltySparse-v0", "ReacherPenaltyRandomSparse-v0"])
+def test_the_inlined_ik_step_is_bitwise_the_kinematics_modules(env_id: str) -> None:
+    expert = IKExpert(gym.make(env_id))
+    rng = np.random.default_rng(0)
+    lengths, base = np.asarray(expert.layout.link_lengths), np.asarray(expert.layout.base)
+    for _ in range(500):
+        angles = rng.uniform(-np.pi, np.pi, len(lengths))
+        goal = base + rng.uniform(-400, 400, 2)
+        q = angles.copy()  # damped least squares written with the module's functions
+        for _ in range(expert.ik_iterations):
+            error = goal - forward_kinematics(q, lengths, base)[-1]
+            if error @ error < 1e-4:
+                break
+            jac = jacobian(q, lengths)
+            q = q + jac.T @ np.linalg.solve(jac @ jac.T + expert.damping**2 * np.eye(2), error)
+        np.testing.assert_array_equal(expert._solve(angles, goal), q - angles)
