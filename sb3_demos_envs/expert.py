@@ -26,6 +26,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from sb3_demos_envs.kinematics import end_effector_and_jacobian
 from sb3_demos_envs.layout import ArenaLayout
 
 
@@ -160,19 +161,13 @@ class IKExpert:
 
     # -- inverse kinematics ------------------------------------------------------------------
     def _solve(self, angles: np.ndarray, goal: np.ndarray) -> np.ndarray:
-        # damped least squares; kinematics.forward_kinematics (its end effector) and kinematics.jacobian
-        # inlined to share one sin/cos per iteration: the same floating-point operations, bitwise the same
-        # result (tests/envs/test_expert.py), 1.4-2.5x faster
-        q = angles.copy()
+        q = angles.copy()  # damped least squares
         damping = self.damping**2 * np.eye(2)
-        lengths, base = self._lengths, self._base
         for _ in range(self.ik_iterations):
-            phi = np.cumsum(q)
-            sin, cos = np.sin(phi), np.cos(phi)
-            error = goal - (base + np.stack(((-sin * lengths).cumsum(), (cos * lengths).cumsum()), axis=-1)[-1])
+            end_effector, jac = end_effector_and_jacobian(q, self._lengths, self._base)
+            error = goal - end_effector
             if error @ error < 1e-4:
                 break
-            jac = np.stack(((-cos * lengths)[::-1].cumsum()[::-1], (-sin * lengths)[::-1].cumsum()[::-1]))
             q = q + jac.T @ np.linalg.solve(jac @ jac.T + damping, error)
         return q - angles
 

@@ -60,6 +60,30 @@ def jacobian(angles: np.ndarray, link_lengths: np.ndarray) -> np.ndarray:
     return np.stack((dx, dy), axis=-2)
 
 
+def end_effector_and_jacobian(angles: np.ndarray, link_lengths: np.ndarray, base: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``forward_kinematics(...)[-1]`` and ``jacobian(...)`` of one configuration, from one sin/cos.
+
+    The same floating-point operations as those two functions, so bitwise the same results, for the
+    inverse-kinematics loop of :class:`~sb3_demos_envs.expert.IKExpert` (one call per iteration).
+
+    :param angles: relative joint angles, shape ``(n_joints,)``
+    :param link_lengths: shape ``(n_joints,)``
+    :param base: position of the first joint, shape ``(2,)``
+    :return: the end effector, shape ``(2,)``, and the Jacobian, shape ``(2, n_joints)``
+
+    >>> import numpy as np
+    >>> end, jac = end_effector_and_jacobian(np.zeros(2), np.array([1.0, 1.0]), np.zeros(2))
+    >>> (end + 0.0).tolist(), (jac + 0.0).tolist()
+    ([0.0, 2.0], [[-2.0, -1.0], [0.0, 0.0]])
+    """
+    phi = absolute_angles(angles)
+    sin, cos = np.sin(phi), np.cos(phi)
+    end = base + np.array([(-sin * link_lengths).cumsum()[-1], (cos * link_lengths).cumsum()[-1]])
+    # reverse cumulative sums over the links, as in jacobian
+    jac = np.stack(((-cos * link_lengths)[::-1].cumsum()[::-1], (-sin * link_lengths)[::-1].cumsum()[::-1]))
+    return end, jac
+
+
 def reach_limits(link_lengths: np.ndarray) -> tuple[float, float]:
     """Inner and outer radius of the annulus the end effector can reach around the base.
 

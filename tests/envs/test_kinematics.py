@@ -3,7 +3,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sb3_demos_envs.kinematics import forward_kinematics, jacobian, reach_limits
+from sb3_demos_envs.kinematics import end_effector_and_jacobian, forward_kinematics, jacobian, reach_limits
 
 LENGTHS = np.array([200.0, 140.0, 100.0])
 BASE = np.array([500.0, 500.0])
@@ -34,6 +34,16 @@ def test_jacobian_matches_finite_differences(n_joints: int) -> None:
         axis=-1,
     )
     np.testing.assert_allclose(jacobian(q, lengths), numeric, rtol=1e-5, atol=1e-5)
+
+
+@pytest.mark.parametrize("n_joints", [2, 3, 5])
+def test_end_effector_and_jacobian_are_bitwise_the_two_functions(n_joints: int) -> None:
+    rng = np.random.default_rng(n_joints)
+    lengths = rng.uniform(50, 200, n_joints)
+    for q in rng.uniform(-np.pi, np.pi, (200, n_joints)):
+        end, jac = end_effector_and_jacobian(q, lengths, BASE)
+        np.testing.assert_array_equal(end, forward_kinematics(q, lengths, BASE)[-1])
+        np.testing.assert_array_equal(jac, jacobian(q, lengths))
 
 
 def test_batched_shapes() -> None:
