@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -19,13 +18,12 @@ pytestmark = pytest.mark.integration
 
 
 def run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
-    """``python *args`` in ``cwd``; ``-m <module> ...`` through :func:`launcher.run_module` (no import cost)."""
+    """``python -m <module> ...`` (``args``) in ``cwd`` via :func:`launcher.run_module`; the test fails unless it exits 0."""
+    if args[0] != "-m":
+        raise ValueError(f"run() takes python -m arguments, got {args[:2]}")
     # one torch thread per run: two xdist workers already fill the two cores
     env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy", "OMP_NUM_THREADS": "1"}
-    if args[0] == "-m":
-        result = run_module(args[1], args[2:], cwd, env)
-    else:
-        result = subprocess.run([sys.executable, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=600)
+    result = run_module(args[1], args[2:], cwd, env)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     return result
 
