@@ -12,8 +12,12 @@ $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	# the CPU build on this machine's disk first, so nothing pulls a multi-GB CUDA build
-	$(PY) -m pip install --quiet torch==2.13.0
-	$(PY) -m pip install --quiet -e ".[render,robotics,metaworld,minari,tune,test]"
+	$(PY) -m pip install --quiet --no-compile torch==2.13.0
+	$(PY) -m pip install --quiet --no-compile -e ".[render,robotics,metaworld,minari,tune,test]"
+	# byte-compile on every core: pip compiles one file at a time (~70 s of CPU for these 15 000
+	# files). Skip the one file that is not Python 3.11 (torch's py312 test helper; pip skips it
+	# too); any other file that does not compile fails the install.
+	$(PY) -m compileall -qq -j 0 -x 'py312_intrinsics\.py$$' $(VENV)/lib > /dev/null
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -29,7 +33,7 @@ type: $(STAMP)
 	$(VENV)/bin/mypy
 
 test: lint type
-	$(VENV)/bin/pytest -n 2 --doctest-modules sb3_demos_envs tests
+	$(VENV)/bin/pytest -n 2 --durations=40 --doctest-modules sb3_demos_envs tests
 
 clean:
 	rm -rf $(VENV) logs demos .pytest_cache .mypy_cache docs/_build
@@ -37,7 +41,7 @@ clean:
 # the documentation (guides + API reference from the docstrings); warnings are errors
 DOCS_STAMP := $(VENV)/.docs-installed
 $(DOCS_STAMP): $(STAMP)
-	$(PY) -m pip install --quiet -e ".[docs]"
+	$(PY) -m pip install --quiet --no-compile -e ".[docs]"
 	touch $(DOCS_STAMP)
 
 docs: $(DOCS_STAMP)
