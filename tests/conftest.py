@@ -13,6 +13,29 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 REPO = Path(__file__).resolve().parents[1]
 
 
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Run the long tests first, so that the two xdist workers end together.
+
+    With ``-n``, xdist hands the tests to the workers one at a time in this order
+    (``--maxschedchunk=1`` in pyproject.toml's ``addopts``). In file order the rl_zoo3 runs
+    (``integration``, 10-60 s each) came last and one worker could end a minute before the other.
+    The order: one test that needs the shared 1000-demo recipe (its worker collects it,
+    ``shipped_demos``, ~40 s, while the other has work), the integration tests that need nothing,
+    those that use the recipe, then everything else. The sort is stable and the same on every
+    worker, as xdist requires.
+    """
+
+    def group(item: pytest.Item) -> int:
+        if item.get_closest_marker("integration") is None:
+            return 2
+        return 1 if "shipped_demos" in getattr(item, "fixturenames", ()) else 0
+
+    items.sort(key=group)
+    first_with_recipe = next((index for index, item in enumerate(items) if group(item) == 1), None)
+    if first_with_recipe is not None:
+        items.insert(0, items.pop(first_with_recipe))
+
+
 @pytest.fixture(scope="session", autouse=True)
 def sb3_log_folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """One folder for the logger folders SB3 makes on every ``learn`` without a log folder.

@@ -23,9 +23,17 @@ ENV_ID = "ReacherPenaltySparse-v0"
 ALGOS = {"td3": TD3, "ddpg": DDPG, "sac": SAC, "ppo": PPO}
 
 
-@pytest.mark.parametrize("algo", sorted(ALGOS))
-def test_bc_yaml_clones_then_preheats(algo: str, repo: Path, tmp_path: Path, request: pytest.FixtureRequest) -> None:
-    cwd = tmp_path if algo == "td3" else request.getfixturevalue("seeded_cwd")
+def test_td3_bc_yaml_collects_its_demos_clones_then_preheats(repo: Path, tmp_path: Path) -> None:
+    check_bc_yaml("td3", repo, tmp_path)
+
+
+@pytest.mark.parametrize("algo", ["ddpg", "ppo", "sac"])
+def test_bc_yaml_clones_then_preheats(algo: str, repo: Path, seeded_cwd: Path) -> None:
+    check_bc_yaml(algo, repo, seeded_cwd)
+
+
+def check_bc_yaml(algo: str, repo: Path, cwd: Path) -> None:
+    """Train ``hyperparams/<algo>_bc.yml`` for 100 steps in ``cwd``: it collects its demos unless ``cwd`` has them."""
     collected = not (cwd / "demos").exists()
     result = run(
         ["-m", "rl_zoo3.train", "--algo", algo, "--env", ENV_ID, "--gym-packages", "sb3_demos_envs",
