@@ -336,7 +336,9 @@ def grid_report(parts: list[str]) -> str:
         lines += [
             f"**{n_demos} demonstrations, {n_timesteps} env steps, {n_seeds} seeds.** Held-out success "
             f"({N_FINAL} placements, final model), IQM [95% CI] over seeds; first checkpoint at >= 0.9 on "
-            f"{N_CURVE} held-out placements (median over the seeds that reach it).",
+            f"{N_CURVE} held-out placements (median over the seeds that reach it). Wall per run: the mean "
+            "time of the training run alone (not its evaluation), two runs at a time, on the machines of "
+            "several sessions (up to about 2x apart in speed): a rough cost, not a comparison of methods.",
             "",
             "| task | method | seeds | final held-out success | >= 0.9 by 20k | >= 0.9 by 40k | first >= 0.9 | wall per run |",
             "|---|---|---|---|---|---|---|---|",
