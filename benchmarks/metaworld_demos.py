@@ -19,7 +19,8 @@ Every run is stock ``rl_zoo3.train`` with a shipped YAML (``--methods``): ``td3`
 demo buffer), ``ibrl`` (``td3_metaworld_demos.yml``: IBRL as implemented here, the best demonstration
 method found), ``bc`` (``td3_metaworld_bc.yml``: the same demo buffer, starting from the clone, pre-heated, with the
 Q-filtered BC term), the same TD3 settings but the demonstrations, and ``residual`` (``td3_metaworld_residual.yml``: residual
-TD3 on the scripted policy, which it queries at every step: not a few-demonstration method).
+TD3 on the scripted policy, which it queries at every step: not a few-demonstration method), and ``gated``
+(``td3_metaworld_gated_residual.yml``: that residual gated by its critics, ``sb3_demos.GatedResidualTD3Policy``).
 rl_zoo3's own evaluation is off (its eval env is seeded like the training env, so it would replay
 training placements); a checkpoint every 2500 steps is evaluated on the same 20 held-out
 placements (reset seeds 20 000 ..) and the final model on 100 others (reset seeds 30 000 ..),
@@ -66,6 +67,7 @@ METHODS = {
     "ibrl": ("IBRL as implemented here (td3_metaworld_demos.yml, the best found)", "td3_metaworld_demos.yml"),
     "bc": ("TD3 from the clone + Q-filtered BC term (td3_metaworld_bc.yml)", "td3_metaworld_bc.yml"),
     "residual": ("residual TD3 on the scripted policy (queried every step)", "td3_metaworld_residual.yml"),
+    "gated": ("the residual gated by its critics (td3_metaworld_gated_residual.yml)", "td3_metaworld_gated_residual.yml"),
 }
 SAVE_FREQ, N_CURVE, N_FINAL = 2500, 20, 100
 CURVE_SEED, FINAL_SEED, EXPERT_SEED, N_EXPERT = 20_000, 30_000, 20_000, 50

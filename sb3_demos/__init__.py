@@ -8,7 +8,8 @@ user's YAML. The subpackages, as a map:
 * ``sb3_demos.data``: demonstration files, Minari datasets, recipes, collection, experts;
 * ``sb3_demos.buffers``: the demo replay buffers, prioritised replay, ``DemoBufferCallback``;
 * ``sb3_demos.methods``: behaviour cloning and the BC term, pre-heating, actor learning rate, IBRL, DAgger;
-* ``sb3_demos.policies``: residual policies and their env wrapper, PPO's noise base, RLPD-style critics;
+* ``sb3_demos.policies``: residual policies (also gated by their critics) and their env wrapper, PPO's noise base,
+  RLPD-style critics;
 * ``sb3_demos.cli``: the ``sb3-demos`` command, models from rl_zoo3 YAMLs, ``sb3-demos tune``.
 
 The names are imported on first use (PEP 562), so ``import sb3_demos`` (and ``sb3-demos --help``)
@@ -44,6 +45,7 @@ _PUBLIC = {
     "DemoRecipe": "sb3_demos.data.recipes",
     "DemoReplayBuffer": "sb3_demos.buffers.demo_buffer",
     "EnsembleCritic": "sb3_demos.policies.critics",
+    "GatedResidualTD3Policy": "sb3_demos.policies.gated_residual",
     "IBRLCallback": "sb3_demos.methods.ibrl",
     "IBRLTD3Policy": "sb3_demos.policies.ibrl",
     "ModelExpert": "sb3_demos.data.experts",
@@ -110,6 +112,7 @@ __all__ = [
     "DemoRecipe",
     "DemoReplayBuffer",
     "EnsembleCritic",
+    "GatedResidualTD3Policy",
     "IBRLCallback",
     "IBRLTD3Policy",
     "ModelExpert",
@@ -206,6 +209,7 @@ if TYPE_CHECKING:  # the names as type checkers and IDEs see them
     from sb3_demos.buffers.her_buffer import DemoHerReplayBuffer
     from sb3_demos.methods.dagger import DaggerResult, dagger
     from sb3_demos.methods.ibrl import IBRLCallback
+    from sb3_demos.policies.gated_residual import GatedResidualTD3Policy
     from sb3_demos.policies.ibrl import IBRLTD3Policy
     from sb3_demos.methods.learning_rates import ActorLearningRateCallback
     from sb3_demos.policies.critics import EnsembleCritic, RLPDSACPolicy, RLPDTD3Policy

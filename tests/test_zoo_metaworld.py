@@ -147,10 +147,19 @@ def test_the_residual_yaml_changes_only_what_the_residual_needs(repo: Path) -> N
         assert other == expected, env_id
 
 
-def test_the_residual_yaml_starts_from_the_scripted_policy(repo: Path, tmp_path: Path) -> None:
+def test_the_gated_residual_yaml_is_the_residual_yaml_with_the_gated_policy(repo: Path) -> None:
+    residual = yaml.safe_load((repo / "hyperparams" / "td3_metaworld_residual.yml").read_text())
+    gated = yaml.safe_load((repo / "hyperparams" / "td3_metaworld_gated_residual.yml").read_text())
+    assert set(gated) == set(residual)
+    for env_id, settings in residual.items():
+        assert gated[env_id] == {**settings, "policy": "sb3_demos.GatedResidualTD3Policy"}, env_id
+
+
+@pytest.mark.parametrize("conf", ["td3_metaworld_residual.yml", "td3_metaworld_gated_residual.yml"])
+def test_the_residual_yamls_start_from_the_scripted_policy(repo: Path, tmp_path: Path, conf: str) -> None:
     run(
         ["-m", "rl_zoo3.train", "--algo", "td3", "--env", "MetaWorld-reach-v3", "--gym-packages", "sb3_demos_envs",
-         "--conf-file", str(repo / "hyperparams" / "td3_metaworld_residual.yml"), "-n", "200", "--seed", "1",
+         "--conf-file", str(repo / "hyperparams" / conf), "-n", "200", "--seed", "1",
          "--eval-freq", "-1", "--log-folder", "logs"],
         tmp_path,
     )  # fmt: skip

@@ -1,7 +1,7 @@
 """Policies: the residual policies (zero-initialised output, ``residual``) with their env side
-(``residual_wrapper``: ``ResidualActionWrapper``), PPO/A2C with a noise base (``noise_base``), the
-RLPD-style critics (``critics``), IBRL's policy (``ibrl``), a small CNN for images (``small_cnn``) and TD3 with the image
-encoder trained by the critics (``critic_encoder``).
+(``residual_wrapper``: ``ResidualActionWrapper``), the residual gated by its critics (``gated_residual``),
+PPO/A2C with a noise base (``noise_base``), the RLPD-style critics (``critics``), IBRL's policy (``ibrl``),
+a small CNN for images (``small_cnn``) and TD3 with the image encoder trained by the critics (``critic_encoder``).
 
 ``sb3_demos.policies.ResidualTD3Policy`` and the other names of 0.1.0's ``sb3_demos.policies`` resolve here.
 """
