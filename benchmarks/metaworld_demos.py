@@ -69,6 +69,8 @@ METHODS = {
     "residual": ("residual TD3 on the scripted policy (queried every step)", "td3_metaworld_residual.yml"),
     "gated": ("the residual gated by its critics (td3_metaworld_gated_residual.yml)", "td3_metaworld_gated_residual.yml"),
 }
+#: the methods that select between two proposals (``IBRLTD3Policy``): each proposal is measured alone too
+SELECTING = ("ibrl", "gated")
 SAVE_FREQ, N_CURVE, N_FINAL = 2500, 20, 100
 CURVE_SEED, FINAL_SEED, EXPERT_SEED, N_EXPERT = 20_000, 30_000, 20_000, 50
 CLONE_SIZES = (3, 10, 50)
@@ -141,8 +143,8 @@ def kept(method: str, task: str, seed: int) -> dict[str, Any] | None:
 
 
 def complete(data: dict[str, Any] | None, method: str) -> bool:
-    """Whether a kept curve needs nothing more: an IBRL curve also holds its proposals' (``rl_only``)."""
-    return data is not None and (method != "ibrl" or "rl_only" in data)
+    """Whether a kept curve needs nothing more: an IBRL or gated curve also holds its proposals' (``rl_only``)."""
+    return data is not None and (method not in SELECTING or "rl_only" in data)
 
 
 def to_run(chosen: list[Run]) -> list[Run]:
@@ -182,7 +184,7 @@ def record(run: Run) -> None:
 
 def evaluate(run: Run, root: Path, task: str, method: str, data: dict[str, Any] | None = None) -> dict[str, Any]:
     """The grid's evaluation of a finished run (its checkpoints on N_CURVE held-out placements, the final model on
-    N_FINAL others); an IBRL run also gets :func:`ibrl_proposals.proposal_curves` on the same placements.
+    N_FINAL others); an IBRL or gated run also gets :func:`ibrl_proposals.proposal_curves` on the same placements.
 
     :param run: the run, finished under ``root``
     :param root: the folder holding its logs
@@ -194,7 +196,7 @@ def evaluate(run: Run, root: Path, task: str, method: str, data: dict[str, Any] 
     envs = make_envs(task, N_CURVE, method)
     if data is None:
         data = checkpoint_success(run, root, envs, SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED))
-    if method == "ibrl":
+    if method in SELECTING:
         data.update(proposal_curves(run, root, envs, SAVE_FREQ, (N_CURVE, CURVE_SEED), (N_FINAL, FINAL_SEED)))
     return data
 
@@ -362,16 +364,21 @@ def grid_report(parts: list[str]) -> str:
                     f"| {task} | {name} | {len(results)} of {n_seeds} | {iqm(finals):.2f} [{low:.2f}, {high:.2f}] | "
                     f"{by[20_000]}/{len(results)} | {by[40_000]}/{len(results)} | {first} | {wall:.1f} min |"
                 )
-        lines += ["", *proposals_report(part), ""]
+        lines += [*proposals_report(part), ""]
     return "\n".join(lines)
 
 
 def proposals_report(part: str) -> list[str]:
-    """IBRL's two proposals on their own, per task of a part (the IBRL runs that have them measured)."""
+    """The two proposals of the selecting methods (:data:`SELECTING`) on their own, per task of a part."""
+    return [*proposals_table(part, "ibrl"), *proposals_table(part, "gated")]
+
+
+def proposals_table(part: str, method: str) -> list[str]:
+    """A selecting method's two proposals on their own, per task of a part (its runs that have them measured)."""
     tasks, _, n_seeds, _ = PARTS[part]
     rows = []
     for task in tasks:
-        results = [r for r in load("ibrl", task, n_seeds) if "rl_only" in r]
+        results = [r for r in load(method, task, n_seeds) if "rl_only" in r]
         if not results:
             continue
         best = [int(np.argmax(r["success"])) for r in results]
@@ -387,16 +394,28 @@ def proposals_report(part: str) -> list[str]:
         rows.append(f"| {task} | {len(results)} | " + " | ".join(f"{value:.2f}" for value in cells) + " |")
     if not rows:
         return []
-    return [
-        "Where IBRL's success comes from (means over the seeds measured): the final model, its RL actor alone and its "
-        f"frozen IL policy alone on the {N_FINAL} final placements; on the {N_CURVE} curve placements the RL actor's "
-        "best checkpoint, IBRL's best checkpoint and the IL proposal's share of the acting choices there and at the end.",
-        "",
-        "| task | seeds | IBRL final | RL actor alone, final | IL policy alone | RL actor alone, best checkpoint "
-        "| IBRL, best checkpoint | IL share there | IL share, last checkpoint |",
-        "|---|---|---|---|---|---|---|---|---|",
-        *rows,
-    ]
+    if method == "ibrl":
+        intro = (
+            "Where IBRL's success comes from (means over the seeds measured): the final model, its RL actor alone and its "
+            f"frozen IL policy alone on the {N_FINAL} final placements; on the {N_CURVE} curve placements the RL actor's "
+            "best checkpoint, IBRL's best checkpoint and the IL proposal's share of the acting choices there and at the end."
+        )
+        header = (
+            "| task | seeds | IBRL final | RL actor alone, final | IL policy alone | RL actor alone, best checkpoint "
+            "| IBRL, best checkpoint | IL share there | IL share, last checkpoint |"
+        )
+    else:
+        intro = (
+            "What the gated residual's gate does (means over the seeds measured): the final model, its correction "
+            f"always applied (the residual ungated) and no correction (the scripted policy alone) on the {N_FINAL} "
+            f"final placements; on the {N_CURVE} curve placements the ungated residual's best checkpoint, the gated "
+            "one's and the share of the acting choices that kept the scripted policy's action there and at the end."
+        )
+        header = (
+            "| task | seeds | gated final | ungated, final | scripted policy alone | ungated, best checkpoint "
+            "| gated, best checkpoint | base share there | base share, last checkpoint |"
+        )
+    return ["", intro, "", header, "|---|---|---|---|---|---|---|---|---|", *rows]
 
 
 def figure(parts: list[str]) -> bool:

@@ -387,6 +387,28 @@ def test_metaworld_curves_are_kept_with_their_entry_and_stale_ones_do_not_count(
     assert kept("td3", "assembly-v3", 1) is None
 
 
+def test_metaworld_gated_curves_need_their_proposals_and_get_their_own_table(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import metaworld_demos
+    from metaworld_demos import proposals_report, runs, shipped_entry, to_run
+
+    monkeypatch.setattr(metaworld_demos, "RECORDED", tmp_path / "recorded")
+    (gated,) = runs("ibrl", ["gated"], 1, ["box-close-v3"])
+    path = tmp_path / "recorded" / "gated" / "box-close-v3" / "seed1.json"
+    path.parent.mkdir(parents=True)
+    curve = {"timesteps": [2500, 5000], "success": [0.9, 0.6], "final": 0.5, "entry": shipped_entry("gated", "box-close-v3")}
+    path.write_text(json.dumps(curve))
+    assert to_run([gated]) == [gated] and proposals_report("ibrl") == []  # no proposal curves yet: not complete
+    proposals = {"rl_only": [0.2, 0.4], "il_share": [0.75, 0.25], "final_rl_only": 0.3, "il_only": 0.96}
+    path.write_text(json.dumps({**curve, **proposals}))
+    assert to_run([gated]) == []
+    table = proposals_report("ibrl")
+    assert "base share there" in table[3] and "IBRL final" not in "\n".join(table)
+    # final, ungated final, base alone, ungated best, gated best (0.9 at 2500), base share there (0.75) and last (0.25)
+    assert table[-1] == "| box-close-v3 | 1 | 0.50 | 0.30 | 0.96 | 0.40 | 0.90 | 0.75 | 0.25 |"
+
+
 def test_metaworld_runs_are_recorded_apart_by_label_and_seed(monkeypatch: pytest.MonkeyPatch) -> None:
     import metaworld_demos
     from metaworld_demos import find_run, record_apart, runs
