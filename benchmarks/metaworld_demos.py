@@ -69,9 +69,27 @@ METHODS = {
     "residual": ("residual TD3 on the scripted policy (queried every step)", "td3_metaworld_residual.yml"),
     "gated": ("the residual gated by its critics (td3_metaworld_gated_residual.yml)", "td3_metaworld_gated_residual.yml"),
 }
-#: the methods that select between two proposals (``IBRLTD3Policy``): each proposal is measured alone too
-SELECTING = ("ibrl", "gated")
 SAVE_FREQ, N_CURVE, N_FINAL = 2500, 20, 100
+#: the methods that select between two proposals (``IBRLTD3Policy``), each proposal measured alone too: the
+#: introduction and header of their table in the report
+PROPOSAL_TABLES = {
+    "ibrl": (
+        "Where IBRL's success comes from (means over the seeds measured): the final model, its RL actor alone and its "
+        f"frozen IL policy alone on the {N_FINAL} final placements; on the {N_CURVE} curve placements the RL actor's "
+        "best checkpoint, IBRL's best checkpoint and the IL proposal's share of the acting choices there and at the end.",
+        "| task | seeds | IBRL final | RL actor alone, final | IL policy alone | RL actor alone, best checkpoint "
+        "| IBRL, best checkpoint | IL share there | IL share, last checkpoint |",
+    ),
+    "gated": (
+        "What the gated residual's gate does (means over the seeds measured): the final model, its correction "
+        f"always applied (the residual ungated) and no correction (the scripted policy alone) on the {N_FINAL} "
+        f"final placements; on the {N_CURVE} curve placements the ungated residual's best checkpoint, the gated "
+        "one's and the share of the acting choices that kept the scripted policy's action there and at the end.",
+        "| task | seeds | gated final | ungated, final | scripted policy alone | ungated, best checkpoint "
+        "| gated, best checkpoint | base share there | base share, last checkpoint |",
+    ),
+}
+SELECTING = tuple(PROPOSAL_TABLES)
 CURVE_SEED, FINAL_SEED, EXPERT_SEED, N_EXPERT = 20_000, 30_000, 20_000, 50
 CLONE_SIZES = (3, 10, 50)
 
@@ -370,7 +388,7 @@ def grid_report(parts: list[str]) -> str:
 
 def proposals_report(part: str) -> list[str]:
     """The two proposals of the selecting methods (:data:`SELECTING`) on their own, per task of a part."""
-    return [*proposals_table(part, "ibrl"), *proposals_table(part, "gated")]
+    return [line for method in SELECTING for line in proposals_table(part, method)]
 
 
 def proposals_table(part: str, method: str) -> list[str]:
@@ -394,27 +412,7 @@ def proposals_table(part: str, method: str) -> list[str]:
         rows.append(f"| {task} | {len(results)} | " + " | ".join(f"{value:.2f}" for value in cells) + " |")
     if not rows:
         return []
-    if method == "ibrl":
-        intro = (
-            "Where IBRL's success comes from (means over the seeds measured): the final model, its RL actor alone and its "
-            f"frozen IL policy alone on the {N_FINAL} final placements; on the {N_CURVE} curve placements the RL actor's "
-            "best checkpoint, IBRL's best checkpoint and the IL proposal's share of the acting choices there and at the end."
-        )
-        header = (
-            "| task | seeds | IBRL final | RL actor alone, final | IL policy alone | RL actor alone, best checkpoint "
-            "| IBRL, best checkpoint | IL share there | IL share, last checkpoint |"
-        )
-    else:
-        intro = (
-            "What the gated residual's gate does (means over the seeds measured): the final model, its correction "
-            f"always applied (the residual ungated) and no correction (the scripted policy alone) on the {N_FINAL} "
-            f"final placements; on the {N_CURVE} curve placements the ungated residual's best checkpoint, the gated "
-            "one's and the share of the acting choices that kept the scripted policy's action there and at the end."
-        )
-        header = (
-            "| task | seeds | gated final | ungated, final | scripted policy alone | ungated, best checkpoint "
-            "| gated, best checkpoint | base share there | base share, last checkpoint |"
-        )
+    intro, header = PROPOSAL_TABLES[method]
     return ["", intro, "", header, "|---|---|---|---|---|---|---|---|---|", *rows]
 
 

@@ -1,4 +1,4 @@
-"""The gated residual: the base exactly at first, the per-state choice between the correction and none, saving."""
+"""The gated residual: the per-state choice between the correction and none, saving (base exactly: test_residual.py)."""
 
 from __future__ import annotations
 
@@ -8,12 +8,11 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
-from stable_baselines3 import DDPG, TD3
+from stable_baselines3 import TD3
 from test_ibrl import numpy_selection
 
 from sb3_demos.policies.gated_residual import GatedResidualTD3Policy
 from sb3_demos.policies.residual_wrapper import ResidualActionWrapper
-from sb3_demos_envs import IKExpert
 
 ENV_ID = "ReacherPenaltyRandomSparse-v0"
 
@@ -32,24 +31,6 @@ def linear_model() -> TD3:
 def observations(n: int) -> np.ndarray:
     env = gym.make(ENV_ID)
     return np.stack([env.reset(seed=seed)[0] for seed in range(n)]).astype(np.float32)
-
-
-@pytest.mark.parametrize("algo", [TD3, DDPG])
-def test_the_first_policy_is_the_base_exactly(algo: type[TD3]) -> None:
-    env = ResidualActionWrapper(gym.make(ENV_ID), base="ik")
-    model = algo(GatedResidualTD3Policy, env, seed=0, policy_kwargs={"net_arch": [64, 64]})
-    reference = gym.make(ENV_ID)
-    expert = IKExpert(reference)
-    obs, _ = env.reset(seed=3)
-    ref_obs, _ = reference.reset(seed=3)
-    for _ in range(25):
-        action, _ = model.predict(obs, deterministic=True)
-        assert not action.any()
-        obs, _, _, _, info = env.step(action)
-        ref_action, _ = expert.predict(ref_obs)
-        ref_obs, _, _, _, _ = reference.step(ref_action)
-        np.testing.assert_array_equal(info["base_action"], ref_action)
-        np.testing.assert_array_equal(obs, ref_obs)
 
 
 def test_acting_and_the_target_choose_per_state_between_the_correction_and_none() -> None:

@@ -10,8 +10,10 @@ from stable_baselines3 import DDPG, PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.noise import NormalActionNoise
+from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
+from sb3_demos.policies.gated_residual import GatedResidualTD3Policy
 from sb3_demos.policies.residual import ResidualActorCriticPolicy, ResidualSACPolicy, ResidualTD3Policy
 from sb3_demos.policies.residual_wrapper import ResidualActionWrapper
 from sb3_demos_envs import IKExpert
@@ -20,10 +22,12 @@ ENV_ID = "ReacherPenaltyRandomSparse-v0"
 POLICIES = {TD3: ResidualTD3Policy, DDPG: ResidualTD3Policy, SAC: ResidualSACPolicy, PPO: ResidualActorCriticPolicy}
 
 
-@pytest.mark.parametrize("algo", list(POLICIES))
-def test_zero_residual_reproduces_the_base_exactly(algo: type[BaseAlgorithm]) -> None:
+@pytest.mark.parametrize(
+    ("algo", "policy"), [*POLICIES.items(), (TD3, GatedResidualTD3Policy), (DDPG, GatedResidualTD3Policy)]
+)
+def test_zero_residual_reproduces_the_base_exactly(algo: type[BaseAlgorithm], policy: type[BasePolicy]) -> None:
     env = ResidualActionWrapper(gym.make(ENV_ID), base="ik")
-    model = algo(POLICIES[algo], env, seed=0, policy_kwargs={"net_arch": [64, 64]})
+    model = algo(policy, env, seed=0, policy_kwargs={"net_arch": [64, 64]})
     reference = gym.make(ENV_ID)
     expert = IKExpert(reference)
     for episode in range(3):
