@@ -3,7 +3,7 @@
 ``python benchmarks/metaworld_pilot.py NAME --task assembly-v3 --seed 1 --set policy_kwargs="dict(...)"``
 trains ``rl_zoo3.train`` on the entry of ``--method``'s YAML (``td3_metaworld_demos.yml``, IBRL, by default) with the
 ``--set`` keys replaced, then evaluates its checkpoints, final model and (IBRL) proposals on the held-out
-placements of :mod:`metaworld_demos`. The run lives under ``benchmarks/results/metaworld_pilots`` (ignored by
+placements of :mod:`metaworld_grid`. The run lives under ``benchmarks/results/metaworld_pilots`` (ignored by
 git, resumable: a finished run is only evaluated, a kept curve of the same entry not even that); the curve is kept in git under
 ``benchmarks/recorded/metaworld/pilots/NAME-TASK-seedN.json`` with the variant's entry. A pilot never enters the
 grid's tables: docs/benchmarks.md writes it up by hand.
@@ -16,8 +16,8 @@ import json
 from pathlib import Path
 
 import yaml
-from metaworld_demos import IBRL_TASKS, METHODS, PARTS, RECORDED, SAVE_FREQ
-from metaworld_demos import env_id, evaluate
+from metaworld_grid import IBRL_TASKS, METHODS, PARTS, RECORDED, SAVE_FREQ
+from metaworld_grid import env_id, evaluate
 from zoo_runs import Run, run_all, shipped_settings, write_variant
 
 ROOT = Path(__file__).resolve().parent / "results" / "metaworld_pilots"

@@ -353,14 +353,14 @@ def test_beyond_ddpgfd_results_are_recorded_with_their_entry_and_stale_ones_do_n
 def test_metaworld_curves_are_kept_with_their_entry_and_stale_ones_do_not_count(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import metaworld_demos
-    from metaworld_demos import kept, load, record, runs, shipped_entry, to_run
+    import metaworld_grid
+    from metaworld_grid import kept, load, record, runs, shipped_entry, to_run
 
-    monkeypatch.setattr(metaworld_demos, "RECORDED", tmp_path / "recorded")
-    monkeypatch.setattr(metaworld_demos, "RESULTS", tmp_path / "results")
-    monkeypatch.setattr(metaworld_demos, "make_envs", lambda task, n, method="td3": [])
+    monkeypatch.setattr(metaworld_grid, "RECORDED", tmp_path / "recorded")
+    monkeypatch.setattr(metaworld_grid, "RESULTS", tmp_path / "results")
+    monkeypatch.setattr(metaworld_grid, "make_envs", lambda task, n, method="td3": [])
     curve = {"timesteps": [2500], "success": [0.5], "final": 0.4}
-    monkeypatch.setattr(metaworld_demos, "checkpoint_success", lambda *args: dict(curve))
+    monkeypatch.setattr(metaworld_grid, "checkpoint_success", lambda *args: dict(curve))
     run, ibrl_run = runs("ibrl", ["td3", "ibrl"], 1, ["assembly-v3"])
     record(run)  # not finished: nothing kept
     assert kept("td3", "assembly-v3", 1) is None and load("td3", "assembly-v3", 5) == []
@@ -390,10 +390,11 @@ def test_metaworld_curves_are_kept_with_their_entry_and_stale_ones_do_not_count(
 def test_metaworld_gated_curves_need_their_proposals_and_get_their_own_table(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import metaworld_demos
-    from metaworld_demos import proposals_report, runs, shipped_entry, to_run
+    import metaworld_grid
+    from metaworld_grid import runs, shipped_entry, to_run
+    from metaworld_report import proposals_report
 
-    monkeypatch.setattr(metaworld_demos, "RECORDED", tmp_path / "recorded")
+    monkeypatch.setattr(metaworld_grid, "RECORDED", tmp_path / "recorded")
     (gated,) = runs("ibrl", ["gated"], 1, ["box-close-v3"])
     path = tmp_path / "recorded" / "gated" / "box-close-v3" / "seed1.json"
     path.parent.mkdir(parents=True)
@@ -411,7 +412,8 @@ def test_metaworld_gated_curves_need_their_proposals_and_get_their_own_table(
 
 def test_metaworld_runs_are_recorded_apart_by_label_and_seed(monkeypatch: pytest.MonkeyPatch) -> None:
     import metaworld_demos
-    from metaworld_demos import find_run, record_apart, runs
+    from metaworld_demos import record_apart
+    from metaworld_grid import find_run, runs
 
     ibrl_run = runs("ibrl", ["ibrl"], 2, ["stick-pull-v3"])[1]
     assert find_run("ibrl-stick-pull-v3", 2) == ibrl_run
@@ -740,7 +742,7 @@ def test_lunar_lander_report(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) ->
 
 def test_metaworld_eval_envs_are_the_methods_own_the_residual_through_its_wrapper() -> None:
     pytest.importorskip("metaworld")
-    from metaworld_demos import make_envs
+    from metaworld_grid import make_envs
 
     from sb3_demos import ResidualActionWrapper
     from sb3_demos_envs.metaworld_experts import MetaWorldExpert
@@ -759,11 +761,12 @@ def test_metaworld_eval_envs_are_the_methods_own_the_residual_through_its_wrappe
 def test_metaworld_figure_draws_the_kept_curves_and_nothing_without_them(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import metaworld_demos
-    from metaworld_demos import curve_path, figure, shipped_entry
+    import metaworld_grid
+    from metaworld_grid import curve_path, shipped_entry
+    from metaworld_report import figure
 
-    monkeypatch.setattr(metaworld_demos, "RECORDED", tmp_path / "recorded")
-    monkeypatch.setattr(metaworld_demos, "FIGURE", tmp_path / "metaworld.png")
+    monkeypatch.setattr(metaworld_grid, "RECORDED", tmp_path / "recorded")
+    monkeypatch.setattr(metaworld_grid, "FIGURE", tmp_path / "metaworld.png")
     assert figure(["ibrl"]) is False and not (tmp_path / "metaworld.png").exists()
     (tmp_path / "recorded").mkdir()
     (tmp_path / "recorded" / "experts.json").write_text(json.dumps({"assembly-v3": {"success": 1.0, "seconds": 1.0}}))
