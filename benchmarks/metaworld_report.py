@@ -69,12 +69,19 @@ def experts_report() -> str:
 
 
 def grid_report(parts: list[str]) -> str:
+    """The grid's table per part: a row per task and method that has run on any of the part's tasks.
+
+    A method with no kept curve on any task of a part gets no rows there (the grid's methods are not all meant
+    for every part) but is named below the table; one that has run on some tasks reads "not run yet" on the rest.
+    """
     lines = []
     for part in parts:
-        if not any(load(method, task, PARTS[part][2]) for task in PARTS[part][0] for method in METHODS):
-            lines += [f"`--part {part}` ({len(PARTS[part][0])} tasks): not run yet.", ""]
-            continue
         tasks, n_timesteps, n_seeds, n_demos = PARTS[part]
+        ran = [method for method in METHODS if any(load(method, task, n_seeds) for task in tasks)]
+        if not ran:
+            lines += [f"`--part {part}` ({len(tasks)} tasks): not run yet.", ""]
+            continue
+        budget = f"{n_timesteps // 1000}k"
         lines += [
             f"**{n_demos} demonstrations, {n_timesteps} env steps, {n_seeds} seeds.** Held-out success "
             f"({N_FINAL} placements, final model), IQM [95% CI] over seeds; first checkpoint at >= 0.9 on "
@@ -82,28 +89,36 @@ def grid_report(parts: list[str]) -> str:
             "time of the training run alone (not its evaluation), two runs at a time, on the machines of "
             "several sessions (up to about 2x apart in speed): a rough cost, not a comparison of methods.",
             "",
-            "| task | method | seeds | final held-out success | >= 0.9 by 20k | >= 0.9 by 40k | first >= 0.9 | wall per run |",
+            "| task | method | seeds | final held-out success | >= 0.9 by 20k "
+            f"| >= 0.9 by {budget} | first >= 0.9 | wall per run |",
             "|---|---|---|---|---|---|---|---|",
         ]
         for task in tasks:
-            for method, (name, _) in METHODS.items():
-                results = load(method, task, n_seeds)
-                if not results:
-                    lines.append(f"| {task} | {name} | 0 of {n_seeds} | not run yet | | | | |")
-                    continue
-                finals = np.array([r["final"] for r in results])
-                low, high = bootstrap_ci(finals, iqm) if len(finals) > 1 else (finals[0], finals[0])
-                firsts = [first_at(r, 0.9) for r in results]
-                by = {limit: sum(f is not None and f <= limit for f in firsts) for limit in (20_000, 40_000)}
-                reached = [f for f in firsts if f is not None]
-                first = f"{int(np.median(reached))} ({len(reached)}/{len(results)})" if reached else "never"
-                wall = np.nanmean([r["wall_seconds"] for r in results]) / 60
-                lines.append(
-                    f"| {task} | {name} | {len(results)} of {n_seeds} | {iqm(finals):.2f} [{low:.2f}, {high:.2f}] | "
-                    f"{by[20_000]}/{len(results)} | {by[40_000]}/{len(results)} | {first} | {wall:.1f} min |"
-                )
+            for method in ran:
+                lines.append(grid_row(task, method, load(method, task, n_seeds), n_seeds, n_timesteps))
+        absent = [f"`{method}` ({METHODS[method][1]})" for method in METHODS if method not in ran]
+        if absent:
+            lines += ["", f"Not run on any task of this part: {', '.join(absent)}."]
         lines += [*proposals_report(part), ""]
     return "\n".join(lines)
+
+
+def grid_row(task: str, method: str, results: list[dict[str, Any]], n_seeds: int, n_timesteps: int) -> str:
+    """A task's row of a method in :func:`grid_report`'s table, from its kept curves."""
+    name = METHODS[method][0]
+    if not results:
+        return f"| {task} | {name} | 0 of {n_seeds} | not run yet | | | | |"
+    finals = np.array([r["final"] for r in results])
+    low, high = bootstrap_ci(finals, iqm) if len(finals) > 1 else (finals[0], finals[0])
+    firsts = [first_at(r, 0.9) for r in results]
+    by = [sum(f is not None and f <= limit for f in firsts) for limit in (20_000, n_timesteps)]
+    reached = [f for f in firsts if f is not None]
+    first = f"{int(np.median(reached))} ({len(reached)}/{len(results)})" if reached else "never"
+    wall = np.nanmean([r["wall_seconds"] for r in results]) / 60
+    return (
+        f"| {task} | {name} | {len(results)} of {n_seeds} | {iqm(finals):.2f} [{low:.2f}, {high:.2f}] | "
+        f"{by[0]}/{len(results)} | {by[1]}/{len(results)} | {first} | {wall:.1f} min |"
+    )
 
 
 def proposals_report(part: str) -> list[str]:

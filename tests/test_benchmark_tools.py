@@ -410,6 +410,35 @@ def test_metaworld_gated_curves_need_their_proposals_and_get_their_own_table(
     assert table[-1] == "| box-close-v3 | 1 | 0.50 | 0.30 | 0.96 | 0.40 | 0.90 | 0.75 | 0.25 |"
 
 
+def test_metaworld_grid_table_has_rows_only_for_methods_that_ran_in_the_part(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import metaworld_grid
+    from metaworld_grid import curve_path, shipped_entry
+    from metaworld_report import grid_report
+
+    monkeypatch.setattr(metaworld_grid, "RECORDED", tmp_path / "recorded")
+    assert grid_report(["more"]) == "`--part more` (8 tasks): not run yet.\n"
+    runs = [("td3", "reach-v3", 0.0, 45_000), ("td3", "push-v3", 0.5, 10_000), ("ibrl", "reach-v3", 1.0, 30_000)]
+    for method, task, final, reached in runs:
+        path = curve_path(method, task, 1)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        curve = {"timesteps": [reached - 2500, reached], "success": [0.5, 0.95], "final": final, "wall_seconds": 60.0}
+        path.write_text(json.dumps({**curve, "entry": shipped_entry(method, task)}))
+    lines = grid_report(["more"]).splitlines()
+    assert "| >= 0.9 by 50k |" in lines[2]  # the part's own budget
+    rows = [line for line in lines if line.startswith("| ") and "| task |" not in line]
+    assert len(rows) == 16  # 8 tasks x the two methods that ran; the four others have no rows
+    assert rows[0] == "| reach-v3 | TD3 (vanilla) | 1 of 3 | 0.00 [0.00, 0.00] | 0/1 | 1/1 | 45000 (1/1) | 1.0 min |"
+    assert rows[1].startswith("| reach-v3 | IBRL as implemented here") and rows[1].endswith(
+        "| 0/1 | 1/1 | 30000 (1/1) | 1.0 min |"
+    )
+    assert rows[2] == "| push-v3 | TD3 (vanilla) | 1 of 3 | 0.50 [0.50, 0.50] | 1/1 | 1/1 | 10000 (1/1) | 1.0 min |"
+    assert rows[3].startswith("| push-v3 | IBRL as implemented here") and rows[3].endswith("| 0 of 3 | not run yet | | | | |")
+    absent = "Not run on any task of this part: `ddpgfd` (td3_metaworld_ddpgfd.yml), `bc` (td3_metaworld_bc.yml), "
+    assert absent + "`residual` (td3_metaworld_residual.yml), `gated` (td3_metaworld_gated_residual.yml)." in lines
+
+
 def test_metaworld_runs_are_recorded_apart_by_label_and_seed(monkeypatch: pytest.MonkeyPatch) -> None:
     import metaworld_demos
     from metaworld_demos import record_apart
