@@ -125,11 +125,14 @@ def main() -> None:
     parser.add_argument("--part", nargs="+", choices=["experts", "clone", *PARTS], default=["experts", "clone", *PARTS])
     parser.add_argument("--methods", nargs="+", choices=list(METHODS), default=list(METHODS))
     parser.add_argument("--seeds", type=int, default=None, help="seeds 1..N (default: the part's 5 or 3)")
+    parser.add_argument("--first-seed", type=int, default=1, help="start at this seed (two lanes on one task's seeds)")
     parser.add_argument("--tasks", nargs="+", default=None, help="only these tasks of the parts (a pilot)")
     parser.add_argument("--n-jobs", type=int, default=2)
     parser.add_argument("--report", action="store_true", help="only write the sections and the figure from what is kept")
     parser.add_argument("--record-run", nargs=2, metavar=("LABEL", "SEED"), help=argparse.SUPPRESS)  # record_apart's
     args = parser.parse_args()
+    if args.first_seed < 1:
+        parser.error(f"--first-seed must be at least 1, got {args.first_seed}")
     if args.record_run is not None:
         record(find_run(args.record_run[0], int(args.record_run[1])))
         return
@@ -142,7 +145,7 @@ def main() -> None:
         if "clone" in args.part:
             measure_clones()
         for part in grid:
-            chosen = to_run(runs(part, args.methods, args.seeds, args.tasks))
+            chosen = to_run(runs(part, args.methods, args.seeds, args.tasks, args.first_seed))
             print(run_all(chosen, RESULTS, -1, n_jobs=args.n_jobs, after=record_apart))
             for run in chosen:  # IBRL curves recorded before their proposals were measured
                 if run.finished(RESULTS):

@@ -62,7 +62,11 @@ def env_id(task: str) -> str:
     return f"MetaWorld-{task}"
 
 
-def runs(part: str, methods: list[str], n_seeds: int | None = None, only: list[str] | None = None) -> list[Run]:
+def runs(
+    part: str, methods: list[str], n_seeds: int | None = None, only: list[str] | None = None, first_seed: int = 1
+) -> list[Run]:
+    """The part's runs of ``methods``: seeds ``first_seed``..``n_seeds`` (the part's count by default), ``only``
+    these tasks if given."""
     tasks, n_timesteps, seeds, _ = PARTS[part]
     tasks = tuple(task for task in tasks if only is None or task in only)
     return [
@@ -75,7 +79,7 @@ def runs(part: str, methods: list[str], n_seeds: int | None = None, only: list[s
             f"{method}-{task}",
             extra=("--save-freq", str(SAVE_FREQ)),
         )
-        for seed in range(1, (n_seeds or seeds) + 1)
+        for seed in range(first_seed, (n_seeds or seeds) + 1)
         for task in tasks
         for method in methods
     ]

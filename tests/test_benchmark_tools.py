@@ -446,6 +446,7 @@ def test_metaworld_runs_are_recorded_apart_by_label_and_seed(monkeypatch: pytest
 
     ibrl_run = runs("ibrl", ["ibrl"], 2, ["stick-pull-v3"])[1]
     assert find_run("ibrl-stick-pull-v3", 2) == ibrl_run
+    assert [run.seed for run in runs("ibrl", ["gated"], 5, ["box-close-v3"], first_seed=4)] == [4, 5]  # a second lane's
     assert find_run("td3-reach-v3", 3) == runs("more", ["td3"], 3, ["reach-v3"])[2]  # the other part's runs too
     with pytest.raises(ValueError, match="no run ibrl-stick-pull-v3 seed 6 in the grid"):
         find_run("ibrl-stick-pull-v3", 6)
