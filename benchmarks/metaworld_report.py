@@ -77,7 +77,8 @@ def grid_report(parts: list[str]) -> str:
     lines = []
     for part in parts:
         tasks, n_timesteps, n_seeds, n_demos = PARTS[part]
-        ran = [method for method in METHODS if any(load(method, task, n_seeds) for task in tasks)]
+        kept = {(task, method): load(method, task, n_seeds) for task in tasks for method in METHODS}
+        ran = [method for method in METHODS if any(kept[task, method] for task in tasks)]
         if not ran:
             lines += [f"`--part {part}` ({len(tasks)} tasks): not run yet.", ""]
             continue
@@ -95,7 +96,7 @@ def grid_report(parts: list[str]) -> str:
         ]
         for task in tasks:
             for method in ran:
-                lines.append(grid_row(task, method, load(method, task, n_seeds), n_seeds, n_timesteps))
+                lines.append(grid_row(task, method, kept[task, method], n_seeds, n_timesteps))
         absent = [f"`{method}` ({METHODS[method][1]})" for method in METHODS if method not in ran]
         if absent:
             lines += ["", f"Not run on any task of this part: {', '.join(absent)}."]
