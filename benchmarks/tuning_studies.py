@@ -141,7 +141,7 @@ def settings_from_trial(params: dict[str, Any], entry: dict[str, Any]) -> dict[s
     import optuna
     from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
 
-    from sb3_demos.cli.tuning import apply_knobs, resolve_search_space
+    from sb3_demos.cli.knobs import apply_knobs, resolve_search_space
 
     settings = copy.deepcopy(entry)
     replay: Any = optuna.trial.FixedTrial(params)  # rl_zoo3's samplers are typed for Trial; FixedTrial has its suggest_*

@@ -21,7 +21,8 @@ from launcher import run_module
 
 import sb3_demos_envs  # noqa: F401  (registers the ids)
 
-from sb3_demos.cli.tuning import DemoExperimentManager, applicable_knobs, apply_knobs, parse_knob, resolve_search_space
+from sb3_demos.cli.knobs import applicable_knobs, apply_knobs, parse_knob, resolve_search_space
+from sb3_demos.cli.tuning import DemoExperimentManager
 
 REPO = Path(__file__).resolve().parents[1]
 ENV_ID = "ReacherPenaltySparse-v0"

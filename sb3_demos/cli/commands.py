@@ -174,7 +174,8 @@ def _removed_on_error(folders: list[Path]) -> Iterator[None]:
 def tune(args: argparse.Namespace) -> None:
     from rl_zoo3 import ALGOS
 
-    from sb3_demos.cli.tuning import DemoExperimentManager, check_storage, parse_fixed_param, parse_knob
+    from sb3_demos.cli.knobs import parse_knob
+    from sb3_demos.cli.tuning import DemoExperimentManager, check_storage, parse_fixed_param
     from sb3_demos.cli.zoo import default_conf_file
 
     if args.algo not in ALGOS:
