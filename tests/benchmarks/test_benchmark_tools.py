@@ -12,7 +12,6 @@ from stable_baselines3.common.monitor import Monitor
 
 import sb3_demos_envs  # noqa: F401
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 from compare_report import at_step, binned
 from stats import bootstrap_ci, iqm
 from zoo_runs import Run, training_episodes
@@ -78,7 +77,7 @@ def test_resume_reruns_a_run_killed_after_its_first_evaluation(tmp_path: Path) -
 
     # a changed YAML makes the finished run stale: it runs again, from the new file
     conf = tmp_path / "variant.yml"
-    conf.write_text((Path(__file__).resolve().parents[1] / "hyperparams" / "td3.yml").read_text())
+    conf.write_text((Path(__file__).resolve().parents[2] / "hyperparams" / "td3.yml").read_text())
     variant = Run("td3", "ReacherPenaltySparse-v0", str(conf), 0, 60, "variant")
     run_all([variant], tmp_path, eval_freq=30, n_jobs=1)
     assert variant.finished(tmp_path) and (variant.log_folder(tmp_path) / "conf.yml").read_text() == conf.read_text()
@@ -180,7 +179,7 @@ def test_a_trial_is_written_into_the_entry_as_it_trained() -> None:
     import yaml
     from tuning_studies import describe, settings_from_trial, verdict
 
-    repo = Path(__file__).resolve().parents[1]
+    repo = Path(__file__).resolve().parents[2]
     entry = yaml.safe_load((repo / "hyperparams" / "td3_residual_bc.yml").read_text())["ReacherPenaltyRandomSparse-v0"]
     before = yaml.safe_dump(entry)
     params = {"one_minus_gamma": 0.1, "batch_size_pow": 7, "learning_rate": 3e-4, "train_freq": 4, "tau": 0.02,
@@ -207,7 +206,7 @@ def test_a_trial_is_written_into_the_entry_as_it_trained() -> None:
 
 SCRIPTS = sorted(
     path.stem
-    for path in (Path(__file__).resolve().parents[1] / "benchmarks").glob("*.py")
+    for path in (Path(__file__).resolve().parents[2] / "benchmarks").glob("*.py")
     if "def main" in path.read_text() and "argparse" in path.read_text()
 )
 
@@ -229,7 +228,7 @@ def test_every_benchmark_script_prints_its_help(
 def test_no_import_cycle_among_the_benchmark_scripts() -> None:
     import ast
 
-    folder = Path(__file__).resolve().parents[1] / "benchmarks"
+    folder = Path(__file__).resolve().parents[2] / "benchmarks"
     local = {path.stem for path in folder.glob("*.py")}
     graph: dict[str, set[str]] = {}
     for path in folder.glob("*.py"):
