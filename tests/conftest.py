@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 import pytest
@@ -11,6 +12,10 @@ os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 REPO = Path(__file__).resolve().parents[1]
+# tests/benchmarks/ imports the benchmark scripts by name, as they import each other (benchmarks/ is a
+# folder of scripts, not a package); appended, so it shadows nothing (a second conftest.py there would clash
+# with this one: pytest imports both as the module ``conftest``)
+sys.path.append(str(REPO / "benchmarks"))
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
