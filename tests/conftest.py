@@ -24,8 +24,8 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     With ``-n``, xdist hands the tests to the workers one at a time in this order
     (``--maxschedchunk=1`` in pyproject.toml's ``addopts``). In file order the rl_zoo3 runs
     (``integration``, 10-60 s each) came last and one worker could end a minute before the other.
-    The order: one test that needs the shared 1000-demo recipe (its worker collects it,
-    ``shipped_demos``, ~40 s, while the other has work), the integration tests that need nothing,
+    The order: one test that needs the shared 1000-demo recipe (its worker makes it,
+    ``shipped_demos``, ~75 s, while the other has work), the integration tests that need nothing,
     those that use the recipe, then everything else. The sort is stable and the same on every
     worker, as xdist requires.
     """
@@ -60,27 +60,45 @@ def repo() -> Path:
     return REPO
 
 
+SHIPPED_RUN = ["--algo", "td3", "--env", "ReacherPenaltySparse-v0", "--gym-packages", "sb3_demos_envs",
+               "--conf-file", str(REPO / "hyperparams" / "td3_bc.yml"), "-n", "100", "--seed", "1",
+               "--eval-freq", "-1", "--log-folder", "logs"]  # fmt: skip
+"""The ``rl_zoo3.train`` arguments of the run that makes :func:`shipped_demos` (test_zoo_bc checks it)."""
+
+
 @pytest.fixture(scope="session")
 def shipped_demos(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A folder whose ``demos/`` holds the shipped YAMLs' 1000-demo recipe for ReacherPenaltySparse-v0.
 
-    Collected once per test session and shared by the xdist workers (a file lock guards it): the
-    recipe is read from ``hyperparams/td3_ddpgfd.yml``, the same one every ``*_ddpgfd``/``*_bc``
-    YAML names, and the runs check a cached file against their own recipe. The integration tests
-    that must show on-the-fly collection start from an empty directory instead.
+    Made once per test session and shared by the xdist workers (a file lock guards it) the way a user's
+    first run makes it: ``rl_zoo3.train`` of ``hyperparams/td3_bc.yml`` for 100 steps (:data:`SHIPPED_RUN`)
+    in this empty folder, which collects the recipe on the fly, clones it and pre-heats. The run's output is
+    kept in ``train_stdout.txt`` and its model under ``logs/``: test_zoo_bc checks that run, so the suite
+    collects the 1000 episodes (~40 s) once instead of twice. Every ``*_ddpgfd``/``*_bc`` YAML names the
+    same recipe (the file must be at ``hyperparams/td3_ddpgfd.yml``'s path), and the runs check a cached
+    file against their own recipe.
     """
+    import shutil
+
     import yaml
     from filelock import FileLock
+    from launcher import run_module
 
-    from sb3_demos.data.recipes import DemoRecipe
-
-    root = tmp_path_factory.getbasetemp().parent / "shipped_demos"
-    root.mkdir(exist_ok=True)
+    # per session: with xdist the workers' common parent folder, without it this session's own
+    # (its parent, /tmp/pytest-of-<user>, outlives the session: a later session would reuse the run)
+    base = tmp_path_factory.getbasetemp()
+    root = (base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base) / "shipped_demos"
     spec = yaml.safe_load((REPO / "hyperparams" / "td3_ddpgfd.yml").read_text())["ReacherPenaltySparse-v0"]
-    spec = dict(spec["replay_buffer_kwargs"]["demos"])
-    with FileLock(str(root / ".lock")):
-        if not (root / spec["path"]).exists():
-            DemoRecipe.from_spec({**spec, "path": str(root / spec["path"])}).load_or_collect(progress_bar=False)
+    recipe = root / spec["replay_buffer_kwargs"]["demos"]["path"]
+    with FileLock(f"{root}.lock"):
+        if not (root / "train_stdout.txt").exists():
+            shutil.rmtree(root, ignore_errors=True)  # a run that failed in another worker starts over
+            root.mkdir()
+            env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy", "OMP_NUM_THREADS": "1"}
+            result = run_module("rl_zoo3.train", SHIPPED_RUN, root, env)
+            if result.returncode != 0 or not recipe.is_file():
+                pytest.fail(f"the td3_bc.yml run made no {recipe}:\n{result.stdout[-3000:]}{result.stderr[-3000:]}")
+            (root / "train_stdout.txt").write_text(result.stdout)
     return root
 
 

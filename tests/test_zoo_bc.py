@@ -1,8 +1,9 @@
 """rl_zoo3 runs of the BC + pre-heating YAMLs.
 
-The TD3 run starts from an empty working directory (its BC callback collects the demos on the
-fly); the other algorithms start from a copy of that same recipe (``seeded_cwd``), which is what
-the runs would collect, to keep the suite fast.
+The TD3 run is the one that makes the session's shared recipe (conftest.py's ``shipped_demos``): it
+starts from an empty working directory, and its BC callback collects the demos on the fly. The other
+algorithms start from a copy of that recipe (``seeded_cwd``), which is what their runs would collect,
+to keep the suite fast.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from stable_baselines3 import DDPG, PPO, SAC, TD3
+from conftest import SHIPPED_RUN
 from test_zoo_integration import continue_with_rl_zoo3, run
 
 import sb3_demos_envs  # noqa: F401
@@ -23,27 +25,30 @@ ENV_ID = "ReacherPenaltySparse-v0"
 ALGOS = {"td3": TD3, "ddpg": DDPG, "sac": SAC, "ppo": PPO}
 
 
-def test_td3_bc_yaml_collects_its_demos_clones_then_preheats(repo: Path, tmp_path: Path) -> None:
-    check_bc_yaml("td3", repo, tmp_path)
+def test_td3_bc_yaml_collects_its_demos_clones_then_preheats(shipped_demos: Path) -> None:
+    # conftest.py ran SHIPPED_RUN, `rl_zoo3.train` of td3_bc.yml for 100 steps, in the empty `shipped_demos`
+    assert SHIPPED_RUN[SHIPPED_RUN.index("--conf-file") + 1].endswith("td3_bc.yml")
+    check_bc_run("td3", (shipped_demos / "train_stdout.txt").read_text(), shipped_demos, collected=True)
 
 
 @pytest.mark.parametrize("algo", ["ddpg", "ppo", "sac"])
 def test_bc_yaml_clones_then_preheats(algo: str, repo: Path, seeded_cwd: Path) -> None:
-    check_bc_yaml(algo, repo, seeded_cwd)
-
-
-def check_bc_yaml(algo: str, repo: Path, cwd: Path) -> None:
-    """Train ``hyperparams/<algo>_bc.yml`` for 100 steps in ``cwd``: it collects its demos unless ``cwd`` has them."""
-    collected = not (cwd / "demos").exists()
+    """Train ``hyperparams/<algo>_bc.yml`` for 100 steps in a folder that has its demos."""
     result = run(
         ["-m", "rl_zoo3.train", "--algo", algo, "--env", ENV_ID, "--gym-packages", "sb3_demos_envs",
          "--conf-file", str(repo / "hyperparams" / f"{algo}_bc.yml"), "-n", "100", "--seed", "1",
          "--eval-freq", "-1", "--log-folder", "logs"],
-        cwd,
+        seeded_cwd,
     )  # fmt: skip
-    assert "behaviour cloning:" in result.stdout
-    assert ("saved demonstrations to" in result.stdout) == collected
+    check_bc_run(algo, result.stdout, seeded_cwd, collected=False)
+
+
+def check_bc_run(algo: str, stdout: str, cwd: Path, collected: bool) -> None:
+    """What a 100-step run of ``hyperparams/<algo>_bc.yml`` in ``cwd`` printed (``stdout``) and saved."""
+    assert "behaviour cloning:" in stdout
+    assert ("saved demonstrations to" in stdout) == collected
     model = ALGOS[algo].load(cwd / "logs" / algo / f"{ENV_ID}_1" / f"{ENV_ID}.zip")
+    assert model.num_timesteps == (600 if algo == "ppo" else 100)
     if algo == "ppo":
         assert isinstance(model.policy, NoiseBaseActorCriticPolicy) and model.policy.noise_base == 0.05
     # 100 steps are inside the 600 pre-heating steps (PPO's first rollout is 600 steps whatever -n is):

@@ -44,8 +44,9 @@ STRESS = textwrap.dedent(
 
 @pytest.mark.parametrize("env_id", ["ReacherPenaltyRandomSparse-v0", "ReacherPenaltyGoal-v0"])
 def test_stepping_survives_garbage_collection_on_another_thread(env_id: str) -> None:
-    # the arm of the previous code (a new space per reset) died here on 10 of 10 tries, within ~3 s
-    n_episodes = 3000
+    # the arm of the previous code (a new space per reset) died here on 10 of 10 tries, within ~3 s (a few
+    # hundred episodes); 1000 episodes take ~10 s on a loaded two-core machine
+    n_episodes = 1000
     result = subprocess.run(
         [sys.executable, "-c", STRESS, env_id, str(n_episodes)], capture_output=True, text=True, timeout=300
     )
