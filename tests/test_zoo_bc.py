@@ -8,13 +8,13 @@ to keep the suite fast.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import pytest
 from stable_baselines3 import DDPG, PPO, SAC, TD3
-from conftest import SHIPPED_RUN
 from test_zoo_integration import continue_with_rl_zoo3, run
 
 import sb3_demos_envs  # noqa: F401
@@ -25,9 +25,10 @@ ENV_ID = "ReacherPenaltySparse-v0"
 ALGOS = {"td3": TD3, "ddpg": DDPG, "sac": SAC, "ppo": PPO}
 
 
-def test_td3_bc_yaml_collects_its_demos_clones_then_preheats(shipped_demos: Path) -> None:
-    # conftest.py ran SHIPPED_RUN, `rl_zoo3.train` of td3_bc.yml for 100 steps, in the empty `shipped_demos`
-    assert SHIPPED_RUN[SHIPPED_RUN.index("--conf-file") + 1].endswith("td3_bc.yml")
+def test_td3_bc_yaml_collects_its_demos_clones_then_preheats(repo: Path, shipped_demos: Path) -> None:
+    # conftest.py ran `rl_zoo3.train` of td3_bc.yml for 100 steps in the empty `shipped_demos` (SHIPPED_RUN)
+    args = json.loads((shipped_demos / "train_args.json").read_text())
+    assert Path(args[args.index("--conf-file") + 1]) == repo / "hyperparams" / "td3_bc.yml" and args[:2] == ["--algo", "td3"]
     check_bc_run("td3", (shipped_demos / "train_stdout.txt").read_text(), shipped_demos, collected=True)
 
 
