@@ -34,6 +34,21 @@ class Proposal:
         return self.policy.unscale_action(np.clip(actions.cpu().numpy(), -1.0, 1.0)), None
 
 
+def acting_success(model: Any, envs: list[Any], n_episodes: int, first_seed: int) -> tuple[float, float]:
+    """An IBRL (or gated-residual) model's success and the share of its acting choices the IL proposal won.
+
+    :param model: a model whose policy keeps IBRL's tally (``ibrl_counts``), reset here
+    :param envs: envs of the run's id, stepped together (:func:`bc_quality.batched_success`)
+    :param n_episodes: how many episodes
+    :param first_seed: reset seed of the first episode
+    :return: the fraction of successful episodes, and the IL proposal's share of the choices in them
+    """
+    model.policy.ibrl_counts["act"] = [0, 0]
+    success = batched_success(model, envs, n_episodes, first_seed)
+    won, total = model.policy.ibrl_counts["act"]
+    return success, won / max(total, 1)
+
+
 def proposal_curves(
     run: Run, root: Path, envs: list[Any], save_freq: int, curve: tuple[int, int], final: tuple[int, int]
 ) -> dict[str, Any]:
@@ -55,10 +70,7 @@ def proposal_curves(
         model = TD3.load(folder / f"rl_model_{step}_steps.zip", device="cpu")
         policy: Any = model.policy
         rl_only.append(batched_success(Proposal(policy, "rl"), envs, *curve))
-        policy.ibrl_counts["act"] = [0, 0]
-        batched_success(model, envs, *curve)
-        won, total = policy.ibrl_counts["act"]
-        il_share.append(won / max(total, 1))
+        il_share.append(acting_success(model, envs, *curve)[1])
     last: Any = TD3.load(folder / f"{run.env_id}.zip", device="cpu").policy
     return {
         "rl_only": rl_only,

@@ -20,7 +20,7 @@ import sys
 import time
 from typing import Any
 
-from bc_quality import batched_success
+from ibrl_proposals import acting_success
 from metaworld_grid import FINAL_SEED, N_CURVE, N_FINAL, RESULTS, curve_path, find_run, make_envs
 
 
@@ -42,10 +42,7 @@ def selection(task: str, seed: int) -> dict[str, float]:
     result = {}
     for name, target in (("online", False), ("target", True)):
         policy.act_with_target_critics = target
-        policy.ibrl_counts["act"] = [0, 0]
-        result[name] = batched_success(model, envs, N_FINAL, FINAL_SEED)
-        won, total = policy.ibrl_counts["act"]
-        result[f"{name}_il_share"] = won / max(total, 1)
+        result[name], result[f"{name}_il_share"] = acting_success(model, envs, N_FINAL, FINAL_SEED)
     recorded = json.loads(curve_path("ibrl", task, seed).read_text())
     result.update(recorded=recorded["final"], il_only=recorded["il_only"])
     return result
