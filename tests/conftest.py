@@ -67,24 +67,29 @@ SHIPPED_RUN = ["--algo", "td3", "--env", "ReacherPenaltySparse-v0", "--gym-packa
 
 
 @pytest.fixture(scope="session")
+def shipped_run() -> list[str]:
+    """:data:`SHIPPED_RUN`, for the test that checks that run."""
+    return SHIPPED_RUN
+
+
+@pytest.fixture(scope="session")
 def shipped_demos(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A folder whose ``demos/`` holds the shipped YAMLs' 1000-demo recipe for ReacherPenaltySparse-v0.
 
     Made once per test session and shared by the xdist workers (a file lock guards it) the way a user's
     first run makes it: ``rl_zoo3.train`` of ``hyperparams/td3_bc.yml`` for 100 steps (:data:`SHIPPED_RUN`)
     in this empty folder, which collects the recipe on the fly, clones it and pre-heats. The run's output is
-    kept in ``train_stdout.txt``, its arguments in ``train_args.json`` and its model under ``logs/``:
-    test_zoo_bc checks that run (it cannot import this module: tests/sb3 has a ``conftest`` too), so the suite
+    kept in ``train_stdout.txt`` and its model under ``logs/``: test_zoo_bc checks that run (its arguments
+    from the fixture :func:`shipped_run`: a test cannot import this module, tests/sb3 has a ``conftest`` too), so the suite
     collects the 1000 episodes (~40 s) once instead of twice. Every ``*_ddpgfd``/``*_bc`` YAML names the
     same recipe (the file must be at ``hyperparams/td3_ddpgfd.yml``'s path), and the runs check a cached
     file against their own recipe.
     """
-    import json
     import shutil
 
     import yaml
     from filelock import FileLock
-    from launcher import run_module
+    from launcher import run_env, run_module
 
     # per session: with xdist the workers' common parent folder, without it this session's own
     # (its parent, /tmp/pytest-of-<user>, outlives the session: a later session would reuse the run)
@@ -96,11 +101,9 @@ def shipped_demos(tmp_path_factory: pytest.TempPathFactory) -> Path:
         if not (root / "train_stdout.txt").exists():
             shutil.rmtree(root, ignore_errors=True)  # a run that failed in another worker starts over
             root.mkdir()
-            env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy", "OMP_NUM_THREADS": "1"}
-            result = run_module("rl_zoo3.train", SHIPPED_RUN, root, env)
+            result = run_module("rl_zoo3.train", SHIPPED_RUN, root, run_env())
             if result.returncode != 0 or not recipe.is_file():
                 pytest.fail(f"the td3_bc.yml run made no {recipe}:\n{result.stdout[-3000:]}{result.stderr[-3000:]}")
-            (root / "train_args.json").write_text(json.dumps(SHIPPED_RUN))
             (root / "train_stdout.txt").write_text(result.stdout)
     return root
 

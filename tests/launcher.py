@@ -67,6 +67,11 @@ def _main(module: str, args: list[str], cwd: str, env: dict[str, str], stdout: s
         sys.stderr.flush()
 
 
+def run_env() -> dict[str, str]:
+    """The environment of a test's run: this one, headless, with one torch thread (two xdist workers fill the two cores)."""
+    return {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy", "OMP_NUM_THREADS": "1"}
+
+
 def run_module(
     module: str, args: list[str], cwd: Path, env: dict[str, str], timeout: float = 600
 ) -> subprocess.CompletedProcess[str]:

@@ -8,7 +8,6 @@ to keep the suite fast.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import gymnasium as gym
@@ -25,10 +24,10 @@ ENV_ID = "ReacherPenaltySparse-v0"
 ALGOS = {"td3": TD3, "ddpg": DDPG, "sac": SAC, "ppo": PPO}
 
 
-def test_td3_bc_yaml_collects_its_demos_clones_then_preheats(repo: Path, shipped_demos: Path) -> None:
+def test_td3_bc_yaml_collects_its_demos_clones_then_preheats(repo: Path, shipped_run: list[str], shipped_demos: Path) -> None:
     # conftest.py ran `rl_zoo3.train` of td3_bc.yml for 100 steps in the empty `shipped_demos` (SHIPPED_RUN)
-    args = json.loads((shipped_demos / "train_args.json").read_text())
-    assert Path(args[args.index("--conf-file") + 1]) == repo / "hyperparams" / "td3_bc.yml" and args[:2] == ["--algo", "td3"]
+    conf_file = shipped_run[shipped_run.index("--conf-file") + 1]
+    assert Path(conf_file) == repo / "hyperparams" / "td3_bc.yml" and shipped_run[:2] == ["--algo", "td3"]
     check_bc_run("td3", (shipped_demos / "train_stdout.txt").read_text(), shipped_demos, collected=True)
 
 

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import os
 import subprocess
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from launcher import run_module
+from launcher import run_env, run_module
 from stable_baselines3 import TD3, HerReplayBuffer
 
 import sb3_demos_envs  # noqa: F401  (registers the ids in this process)
@@ -21,9 +20,7 @@ def run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
     """``python -m <module> ...`` (``args``) in ``cwd`` via :func:`launcher.run_module`; the test fails unless it exits 0."""
     if args[0] != "-m":
         raise ValueError(f"run() takes python -m arguments, got {args[:2]}")
-    # one torch thread per run: two xdist workers already fill the two cores
-    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy", "OMP_NUM_THREADS": "1"}
-    result = run_module(args[1], args[2:], cwd, env)
+    result = run_module(args[1], args[2:], cwd, run_env())
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     return result
 
