@@ -342,9 +342,7 @@ class DemoReplayBuffer(TwoPartSampling, ReplayBuffer):
         # env columns as SB3's ``_get_samples`` draws them (the same call), kept with the rows
         cols = np.random.randint(0, high=self.n_envs, size=(batch_size,))
         self.last_batch_indices = (rows, cols, n_online)
-        if self.n_steps == 1:
-            return self._gather(rows, cols, n_online, env)  # SB3's one-step gather
-        return self._get_n_step_samples(rows, n_online, env, cols=cols)
+        return self._batch(rows, cols, n_online, env)
 
     def _get_samples(self, batch_inds: np.ndarray, env: VecNormalize | None = None) -> ReplayBufferSamples:  # type: ignore[override]
         """SB3's gather of given online rows (random env columns), with n-step returns when ``n_steps > 1``.
@@ -355,9 +353,7 @@ class DemoReplayBuffer(TwoPartSampling, ReplayBuffer):
         """
         rows = np.asarray(batch_inds, dtype=np.int64)
         cols = np.random.randint(0, high=self.n_envs, size=(len(rows),))
-        if self.n_steps == 1:
-            return self._gather(rows, cols, len(rows), env)
-        return self._get_n_step_samples(rows, len(rows), env, cols=cols)
+        return self._batch(rows, cols, len(rows), env)
 
     def sample_demos(self, batch_size: int, env: VecNormalize | None = None) -> ReplayBufferSamples:
         """A batch of demonstrations only (uniform, with replacement), with the buffer's ``n_steps``.
@@ -375,9 +371,7 @@ class DemoReplayBuffer(TwoPartSampling, ReplayBuffer):
         rows = self.buffer_size + np.random.randint(0, self.n_demos, size=batch_size)
         cols = np.zeros(batch_size, dtype=np.int64)
         self.last_batch_indices = (rows, cols, 0)
-        if self.n_steps == 1:
-            return self._gather(rows, cols, 0, env)
-        return self._get_n_step_samples(rows, 0, env, cols=cols)
+        return self._batch(rows, cols, 0, env)
 
     def _prioritized_sample(self, batch_size: int, online_size: int, env: VecNormalize | None) -> ReplayBufferSamples:
         """Update the last batch's priorities from its TD errors, then draw a batch by priority."""
@@ -398,18 +392,19 @@ class DemoReplayBuffer(TwoPartSampling, ReplayBuffer):
         rows[n_online:] += self.buffer_size
         self.last_n_demo_samples = batch_size - n_online
         self.last_demo_share = self.last_n_demo_samples / batch_size
-        if self.n_steps == 1:
-            samples = self._gather(rows, cols, n_online, env)
-        else:
-            samples = self._get_n_step_samples(rows, n_online, env, cols=cols)
+        samples = self._batch(rows, cols, n_online, env)
         self._last_batch = (rows, cols, n_online, samples, priorities.writes[rows[:n_online]].copy())
         self.last_batch_indices = (rows, cols, n_online)
         return samples
 
-    def _get_n_step_samples(
-        self, rows: np.ndarray, n_online: int, env: VecNormalize | None, cols: np.ndarray
-    ) -> ReplayBufferSamples:
-        """The buffer's own ``n_steps`` and ``gamma`` (set, checked in ``__init__``, whenever ``n_steps > 1``)."""
+    def _batch(self, rows: np.ndarray, cols: np.ndarray, n_online: int, env: VecNormalize | None) -> ReplayBufferSamples:
+        """The batch of given rows and env columns, one-step or n-step.
+
+        SB3's one-step gather, or n-step returns with the buffer's own ``n_steps`` and ``gamma``
+        (checked in ``__init__`` whenever ``n_steps > 1``).
+        """
+        if self.n_steps == 1:
+            return self._gather(rows, cols, n_online, env)
         return self.n_step_samples(rows, cols, n_online, self.n_steps, float(self.gamma or 0.0), env)
 
 
