@@ -1,15 +1,17 @@
-"""Which critics should pick IBRL's action when it acts: the online ones (the shipped default) or the target ones.
+"""How IBRL's trained policy should pick its action when it acts: which critics, and with what margin.
 
-    python benchmarks/ibrl_selection.py --tasks reach-v3 push-v3 --seed 1
+    python benchmarks/ibrl_selection.py --tasks reach-v3 push-v3 --seeds 1 2 --margins 0.02 0.05
 
 :class:`sb3_demos.IBRLTD3Policy` acts with whichever of its RL actor's and its IL policy's actions the
 critics value more: the online critics by default, the target ones with ``act_with_target_critics=True``
-(the reference implementation's rule). The RL actor is trained to maximise the online critics, so they may
+(the reference implementation's rule), and the RL proposal must beat the IL one by ``act_margin`` (0 by
+default, IBRL's plain comparison). The RL actor is trained to maximise the online critics, so they may
 overrate its actions; this script takes the *final model* of finished Meta-World grid runs
 (``metaworld_demos.py``, method ``ibrl``; their folders under ``benchmarks/results/metaworld``, ignored by
-git, so only on the disk that ran them) and evaluates it both ways on the grid's 100 final held-out
-placements (reset seeds 30 000 ..), deterministic, with the IL proposal's share of the choices. Nothing is
-trained: it measures the selection rule of one trained model, not training with the target critics acting.
+git, so only on the disk that ran them) and evaluates it with each rule on the grid's 100 final held-out
+placements (reset seeds 30 000 ..), deterministic, with the IL proposal's share of the choices: the
+online critics (the shipped rule), the target critics, and the online critics with each margin. Nothing
+is trained: it measures the selection rule of one trained model, not training with that rule acting.
 """
 
 from __future__ import annotations
@@ -24,12 +26,13 @@ from ibrl_proposals import acting_success
 from metaworld_grid import FINAL_SEED, N_CURVE, N_FINAL, RESULTS, curve_path, find_run, make_envs
 
 
-def selection(task: str, seed: int) -> dict[str, float]:
-    """The final model of the grid's IBRL run of ``task`` and ``seed``, selecting with either set of critics.
+def selection(task: str, seed: int, margins: list[float]) -> dict[str, float]:
+    """The final model of the grid's IBRL run of ``task`` and ``seed``, acting with each selection rule.
 
-    :return: success and IL share with the online (``online``, ``online_il_share``) and the target critics
-        (``target``, ``target_il_share``), and the recorded final success (``recorded``) and IL policy alone's
-        (``il_only``)
+    :param margins: the ``act_margin`` values to evaluate with the online critics
+    :return: success and IL share with the online critics (``online``, ``online_il_share``), the target
+        ones (``target``, ...) and the online ones with each margin (``margin <m>``, ...), and the recorded
+        final success (``recorded``) and IL policy alone's (``il_only``)
     """
     from stable_baselines3 import TD3
 
@@ -39,9 +42,10 @@ def selection(task: str, seed: int) -> dict[str, float]:
     model = TD3.load(run.run_dir(RESULTS) / f"{run.env_id}.zip", device="cpu")
     policy: Any = model.policy
     envs = make_envs(task, N_CURVE, "ibrl")
+    rules = [("online", False, 0.0), ("target", True, 0.0)] + [(f"margin {m:g}", False, m) for m in margins]
     result = {}
-    for name, target in (("online", False), ("target", True)):
-        policy.act_with_target_critics = target
+    for name, target, margin in rules:
+        policy.act_with_target_critics, policy.act_margin = target, margin
         result[name], result[f"{name}_il_share"] = acting_success(model, envs, N_FINAL, FINAL_SEED)
     recorded = json.loads(curve_path("ibrl", task, seed).read_text())
     result.update(recorded=recorded["final"], il_only=recorded["il_only"])
@@ -50,20 +54,23 @@ def selection(task: str, seed: int) -> dict[str, float]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--tasks", nargs="+", required=True, help="Meta-World tasks with a finished IBRL run")
-    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--tasks", nargs="+", required=True, help="Meta-World tasks with finished IBRL runs")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1], help="the runs' seeds (each must be finished)")
+    parser.add_argument("--margins", type=float, nargs="*", default=[], help="act_margin values to evaluate too")
     args = parser.parse_args()
-    print("| task | online critics select (shipped) | target critics select | recorded final | IL policy alone |")
-    print("|---|---|---|---|---|")
+    if any(m < 0 for m in args.margins):
+        parser.error(f"margins must be >= 0, got {args.margins}")
+    names = ["online", "target"] + [f"margin {m:g}" for m in args.margins]
+    header = ["online critics (shipped)", "target critics", *(f"online, act_margin {m:g}" for m in args.margins)]
+    print(f"| task | seed | {' | '.join(header)} | recorded final | IL policy alone |")
+    print("|---|---|" + "---|" * (len(header) + 2))
     for task in args.tasks:
-        start = time.perf_counter()
-        r = selection(task, args.seed)
-        print(
-            f"| {task} | {r['online']:.2f} (IL share {r['online_il_share']:.2f}) | {r['target']:.2f} "
-            f"(IL share {r['target_il_share']:.2f}) | {r['recorded']:.2f} | {r['il_only']:.2f} |",
-            flush=True,
-        )
-        print(f"{task}: {time.perf_counter() - start:.0f} s", file=sys.stderr)
+        for seed in args.seeds:
+            start = time.perf_counter()
+            r = selection(task, seed, args.margins)
+            cells = [f"{r[name]:.2f} (IL share {r[f'{name}_il_share']:.2f})" for name in names]
+            print(f"| {task} | {seed} | {' | '.join(cells)} | {r['recorded']:.2f} | {r['il_only']:.2f} |", flush=True)
+            print(f"{task} seed {seed}: {time.perf_counter() - start:.0f} s", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -34,20 +34,24 @@ def linear_model(seed: int = 0, **policy_kwargs: Any) -> TD3:
     return TD3(IBRLTD3Policy, gym.make(ENV_ID), seed=seed, policy_kwargs={"net_arch": {"pi": [], "qf": []}, **policy_kwargs})
 
 
-def numpy_selection(obs: np.ndarray, actor: th.nn.Module, il_actor: th.nn.Module, critic: th.nn.Module) -> np.ndarray:
-    def act(module: th.nn.Module) -> np.ndarray:
-        linear = module.mu[0]
-        return np.tanh(obs @ linear.weight.detach().numpy().T + linear.bias.detach().numpy())
+def numpy_act(obs: np.ndarray, module: th.nn.Module) -> np.ndarray:
+    linear = module.mu[0]
+    return np.tanh(obs @ linear.weight.detach().numpy().T + linear.bias.detach().numpy())
 
-    def q_min(actions: np.ndarray) -> np.ndarray:
-        values = []
-        for q_net in critic.q_networks:
-            weight, bias = q_net[0].weight.detach().numpy()[0], q_net[0].bias.detach().numpy()[0]
-            values.append(np.concatenate([obs, actions], axis=1) @ weight + bias)
-        return np.min(values, axis=0)
 
-    rl, il = act(actor), act(il_actor)
-    return np.where((q_min(il) > q_min(rl))[:, None], il, rl)
+def numpy_q_min(obs: np.ndarray, actions: np.ndarray, critic: th.nn.Module) -> np.ndarray:
+    values = []
+    for q_net in critic.q_networks:
+        weight, bias = q_net[0].weight.detach().numpy()[0], q_net[0].bias.detach().numpy()[0]
+        values.append(np.concatenate([obs, actions], axis=1) @ weight + bias)
+    return np.min(values, axis=0)
+
+
+def numpy_selection(
+    obs: np.ndarray, actor: th.nn.Module, il_actor: th.nn.Module, critic: th.nn.Module, margin: float = 0.0
+) -> np.ndarray:
+    rl, il = numpy_act(obs, actor), numpy_act(obs, il_actor)
+    return np.where((numpy_q_min(obs, il, critic) + margin > numpy_q_min(obs, rl, critic))[:, None], il, rl)
 
 
 def test_selection_matches_a_hand_computation(demos: DemoDataset) -> None:
@@ -134,6 +138,39 @@ def test_the_reference_options_act_with_the_target_critics_and_smooth_only_the_r
         linear_model(target_proposal_noise=-0.1)
     with pytest.raises(ValueError, match="`target_proposal_noise_clip` must be a finite number >= 0, got nan"):
         linear_model(target_proposal_noise_clip=float("nan"))
+
+
+def test_act_margin_hands_the_il_policy_the_states_where_the_rl_proposal_is_not_worth_it(
+    demos: DemoDataset, tmp_path: Path
+) -> None:
+    obs = demos.observations[:256]
+    tensor = th.as_tensor(obs)
+    generator = th.Generator().manual_seed(1)
+    plain = linear_model().policy
+    plain.set_il_actor({key: th.randn(value.shape, generator=generator) for key, value in plain.actor.state_dict().items()})
+    rl, il = numpy_act(obs, plain.actor), numpy_act(obs, plain.il_actor)
+    gap = numpy_q_min(obs, rl, plain.critic) - numpy_q_min(obs, il, plain.critic)
+    margin = float(np.median(gap[gap > 0]))  # half the states the RL proposal wins are within the margin
+    model = linear_model(act_margin=margin)
+    policy = model.policy
+    policy.load_state_dict(plain.state_dict())
+    with th.no_grad():
+        chosen, chosen_plain = policy._predict(tensor).numpy(), plain._predict(tensor).numpy()
+        target, target_plain = policy.actor_target(tensor).numpy(), plain.actor_target(tensor).numpy()
+    np.testing.assert_allclose(chosen, numpy_selection(obs, policy.actor, policy.il_actor, policy.critic, margin), atol=1e-6)
+    il_wins = np.isclose(chosen, il, atol=1e-6).all(axis=1)
+    il_wins_plain = np.isclose(chosen_plain, il, atol=1e-6).all(axis=1)
+    np.testing.assert_array_equal(il_wins, gap < margin)
+    assert il_wins_plain.sum() < il_wins.sum() < len(obs)  # more states go to the IL policy, not all of them
+    assert np.all(il_wins[il_wins_plain])  # and none of those it had already
+    assert policy.ibrl_counts["act"] == [int(il_wins.sum()), len(obs)]
+    np.testing.assert_array_equal(target, target_plain)  # the TD target's selection stays the plain one
+    model.save(tmp_path / "margin.zip")
+    assert TD3.load(tmp_path / "margin.zip").policy.act_margin == margin
+    assert plain.act_margin == 0.0
+    for bad in (-0.01, float("nan"), "0.1"):
+        with pytest.raises(ValueError, match="`act_margin` must be a finite number >= 0"):
+            linear_model(act_margin=bad)
 
 
 def test_callback_clones_the_il_policy_and_restores_the_rl_actor(demos: DemoDataset, tmp_path: Path) -> None:

@@ -41,7 +41,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from stable_baselines3.td3.policies import Actor
 
 from sb3_demos.data.demos import DemoDataset
-from sb3_demos.policies.ibrl import IBRLTD3Policy, choose
+from sb3_demos.policies.ibrl import IBRLTD3Policy
 
 __all__ = ["IBRLCallback", "IBRLTD3Policy", "ibrl_acting_class"]
 
@@ -80,8 +80,7 @@ def ibrl_acting_class(algorithm_class: type[OffPolicyAlgorithm], il_warmup: bool
             if action_noise is not None:
                 rl_actions = np.clip(rl_actions + action_noise(), -1, 1)
             proposal = th.as_tensor(rl_actions.reshape(il_actions.shape), dtype=il_actions.dtype, device=il_actions.device)
-            chosen, il_wins = choose(policy.acting_critic, obs, proposal, il_actions)
-        policy.count("act", il_wins)
+            chosen = policy.select(obs, proposal, il_actions)
         scaled = chosen.cpu().numpy().reshape(shape)
         return policy.unscale_action(scaled), scaled
 

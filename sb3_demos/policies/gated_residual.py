@@ -16,7 +16,7 @@ and *no correction* (the zero action, the base alone), as IBRL does with its IL 
 So the base acts wherever the critics do not value the residual's correction above it, and the
 critics learn the value of the base as the fallback. Everything else is
 :class:`~sb3_demos.IBRLTD3Policy`'s (the options ``act_with_target_critics``,
-``target_proposal_noise``, RLPD-style critics) with the actor's output layer starting at zero, as
+``act_margin``, ``target_proposal_noise``, RLPD-style critics) with the actor's output layer starting at zero, as
 :class:`~sb3_demos.ResidualTD3Policy`'s: the first policy is the base exactly. It needs no
 :class:`~sb3_demos.IBRLCallback` (the "IL policy" is the zero action, there is nothing to clone).
 
@@ -43,6 +43,8 @@ class GatedResidualTD3Policy(IBRLTD3Policy):
         selection) takes the minimum over; ``None``: all of them, TD3's rule
     :param act_with_target_critics: acting (and evaluating) selects with the target critics;
         ``False``: with the online critics
+    :param act_margin: acting applies the correction only where the critics value it at least this
+        much above none; 0: the plain comparison
     :param target_proposal_noise: std of the smoothing noise added to the target actor's proposal
         before the TD target's selection; 0: none (TD3's smoothing noise after it)
     :param target_proposal_noise_clip: that noise is clipped to ``[-clip, clip]``

@@ -23,7 +23,9 @@ too when it wins (``target_proposal_noise``), so is the exploration noise
 (``IBRLCallback(il_noise=False)``: on the RL proposal before the selection, a winning IL action
 executed as it is). The defaults keep SB3's places (every Reacher result was measured with them).
 The actors are SB3's unless ``actor_dropout`` adds the reference's state-based dropout. The
-selection is hard (no soft/Boltzmann variant). The IL policy is made by
+selection is hard (no soft/Boltzmann variant); acting can demand a margin from the RL proposal
+(``act_margin``, not in IBRL: the critics barely tell the proposals apart where a step of delay
+costs ``1 - gamma``, docs/benchmarks.md). The IL policy is made by
 :class:`~sb3_demos.methods.ibrl.IBRLCallback`.
 
 Observation normalisation: the IL policy always sees observations normalised exactly as it was
@@ -57,20 +59,24 @@ from sb3_demos.arguments import check_number
 from sb3_demos.policies.critics import OptionalRLPDCriticsMixin
 
 
-def choose(critic: Any, observations: th.Tensor, rl_actions: th.Tensor, il_actions: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
+def choose(
+    critic: Any, observations: th.Tensor, rl_actions: th.Tensor, il_actions: th.Tensor, margin: float = 0.0
+) -> tuple[th.Tensor, th.Tensor]:
     """Per state, the action of the two with the higher ``min_i Q_i(s, a)``; ties go to the RL actor.
 
     :param critic: a ``ContinuousCritic`` (returns one Q-value tensor per critic)
     :param observations: a batch of (preprocessed) observations, a tensor
     :param rl_actions: the RL actor's actions, in [-1, 1]
     :param il_actions: the IL policy's actions, in [-1, 1]
+    :param margin: the RL action wins only where its value is at least this much above the IL action's
+        (the IL action wins where ``Q_IL + margin > Q_RL``); 0: the plain comparison
     :return: the chosen actions, and a bool tensor (one per state) that is ``True`` where the IL action won
     """
     n_states = rl_actions.shape[0]
     with th.no_grad():  # one call: a target ensemble's random subset (n_target_critics) is the same for both proposals
         both = th.cat(critic(th.cat([observations, observations]), th.cat([rl_actions, il_actions])), dim=1)
         q_min = both.min(dim=1).values
-    il_wins = q_min[n_states:] > q_min[:n_states]
+    il_wins = q_min[n_states:] + margin > q_min[:n_states]
     return th.where(il_wins[:, None], il_actions, rl_actions), il_wins
 
 
@@ -138,6 +144,10 @@ class IBRLTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
     :param act_with_target_critics: acting (and evaluating) selects with the target critics, as
         the reference does; ``False``: with the online critics, which the RL actor is trained to
         maximise
+    :param act_margin: acting (and evaluating) takes the RL actor's proposal only where the critics
+        value it at least this much above the IL policy's (``Q_IL + act_margin > Q_RL``: the IL
+        action); 0: the plain comparison, IBRL's. The TD target's selection is always the plain one.
+        In units of the value: with a 0/1 reward, ``1 - gamma`` is what one step of delay costs
     :param target_proposal_noise: std of the Gaussian smoothing noise added to the target actor's
         proposal *before* the TD target's selection (the reference's rule: a winning IL action is
         bootstrapped as it is); 0: none. Use it with TD3's ``target_policy_noise: 0``, or the
@@ -165,6 +175,7 @@ class IBRLTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
         self,
         *args: Any,
         act_with_target_critics: bool = False,
+        act_margin: float = 0.0,
         target_proposal_noise: float = 0.0,
         target_proposal_noise_clip: float = 0.5,
         actor_dropout: float = 0.0,
@@ -173,6 +184,7 @@ class IBRLTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
         if not isinstance(act_with_target_critics, bool):
             raise TypeError(f"act_with_target_critics must be a bool, got {act_with_target_critics!r}")
         self.act_with_target_critics = act_with_target_critics
+        self.act_margin = check_number("act_margin", act_margin)
         self.target_proposal_noise = check_number("target_proposal_noise", target_proposal_noise)
         self.target_proposal_noise_clip = check_number("target_proposal_noise_clip", target_proposal_noise_clip)
         self.actor_dropout = check_number("actor_dropout", actor_dropout)
@@ -184,6 +196,7 @@ class IBRLTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
         data = super()._get_constructor_parameters()
         data.update(
             act_with_target_critics=self.act_with_target_critics,
+            act_margin=self.act_margin,
             target_proposal_noise=self.target_proposal_noise,
             target_proposal_noise_clip=self.target_proposal_noise_clip,
             actor_dropout=self.actor_dropout,
@@ -297,7 +310,17 @@ class IBRLTD3Policy(OptionalRLPDCriticsMixin, TD3Policy):
         if not bool(self.il_ready):
             return actions
         obs = cast(th.Tensor, observation)  # Box observations (see set_observation_statistics)
-        chosen, il_wins = choose(self.acting_critic, obs, actions, self.il_actions(obs))
+        return self.select(obs, actions, self.il_actions(obs))
+
+    def select(self, obs: th.Tensor, rl_actions: th.Tensor, il_actions: th.Tensor) -> th.Tensor:
+        """Acting's choice between the two proposals (``acting_critic``, ``act_margin``), counted in the ``act`` tally.
+
+        :param obs: observations as the RL actor sees them
+        :param rl_actions: the RL actor's proposals (with exploration noise, if any), in [-1, 1]
+        :param il_actions: the IL policy's, in [-1, 1]
+        :return: the chosen actions
+        """
+        chosen, il_wins = choose(self.acting_critic, obs, rl_actions, il_actions, self.act_margin)
         self.count("act", il_wins)
         return chosen
 
