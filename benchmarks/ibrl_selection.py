@@ -22,6 +22,7 @@ import sys
 import time
 from typing import Any
 
+from sb3_demos.arguments import check_number
 from ibrl_proposals import acting_success
 from metaworld_grid import FINAL_SEED, N_CURVE, N_FINAL, RESULTS, curve_path, find_run, make_envs
 
@@ -58,8 +59,10 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[1], help="the runs' seeds (each must be finished)")
     parser.add_argument("--margins", type=float, nargs="*", default=[], help="act_margin values to evaluate too")
     args = parser.parse_args()
-    if any(m < 0 for m in args.margins):
-        parser.error(f"margins must be >= 0, got {args.margins}")
+    try:  # the policy's own check of act_margin (selection() sets the attribute directly)
+        args.margins = [check_number("act_margin", m) for m in args.margins]
+    except ValueError as error:
+        parser.error(str(error))
     names = ["online", "target"] + [f"margin {m:g}" for m in args.margins]
     header = ["online critics (shipped)", "target critics", *(f"online, act_margin {m:g}" for m in args.margins)]
     print(f"| task | seed | {' | '.join(header)} | recorded final | IL policy alone |")
