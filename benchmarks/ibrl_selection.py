@@ -1,17 +1,20 @@
 """How IBRL's trained policy should pick its action when it acts: which critics, and with what margin.
 
     python benchmarks/ibrl_selection.py --tasks reach-v3 push-v3 --seeds 1 2 --margins 0.02 0.05
+    python benchmarks/ibrl_selection.py --method gated --tasks stick-pull-v3 --seeds 3 4 5 --margins 0.02
 
 :class:`sb3_demos.IBRLTD3Policy` acts with whichever of its RL actor's and its IL policy's actions the
 critics value more: the online critics by default, the target ones with ``act_with_target_critics=True``
 (the reference implementation's rule), and the RL proposal must beat the IL one by ``act_margin`` (0 by
-default, IBRL's plain comparison). The RL actor is trained to maximise the online critics, so they may
-overrate its actions; this script takes the *final model* of finished Meta-World grid runs
-(``metaworld_demos.py``, method ``ibrl``; their folders under ``benchmarks/results/metaworld``, ignored by
-git, so only on the disk that ran them) and evaluates it with each rule on the grid's 100 final held-out
-placements (reset seeds 30 000 ..), deterministic, with the IL proposal's share of the choices: the
-online critics (the shipped rule), the target critics, and the online critics with each margin. Nothing
-is trained: it measures the selection rule of one trained model, not training with that rule acting.
+default, IBRL's plain comparison). :class:`sb3_demos.GatedResidualTD3Policy` makes the same choice between
+its actor's correction and none (the scripted policy alone) with the same two options. The RL actor is
+trained to maximise the online critics, so they may overrate its actions; this script takes the *final
+model* of finished Meta-World grid runs (``metaworld_demos.py``, method ``ibrl`` or ``gated``; their
+folders under ``benchmarks/results/metaworld``, ignored by git, so only on the disk that ran them) and
+evaluates it with each rule on the grid's 100 final held-out placements (reset seeds 30 000 ..),
+deterministic, with the IL proposal's share of the choices: the online critics (the shipped rule), the
+target critics, and the online critics with each margin. Nothing is trained: it measures the selection
+rule of one trained model, not training with that rule acting.
 """
 
 from __future__ import annotations
@@ -27,9 +30,10 @@ from ibrl_proposals import acting_success
 from metaworld_grid import FINAL_SEED, N_CURVE, N_FINAL, RESULTS, curve_path, find_run, make_envs
 
 
-def selection(task: str, seed: int, margins: list[float]) -> dict[str, float]:
-    """The final model of the grid's IBRL run of ``task`` and ``seed``, acting with each selection rule.
+def selection(task: str, seed: int, margins: list[float], method: str = "ibrl") -> dict[str, float]:
+    """The final model of the grid's IBRL (or gated residual) run of ``task`` and ``seed``, acting with each rule.
 
+    :param method: ``ibrl`` or ``gated`` (the base, the scripted policy, is then the IL proposal)
     :param margins: the ``act_margin`` values to evaluate with the online critics
     :return: success and IL share with the online critics (``online``, ``online_il_share``), the target
         ones (``target``, ...) and the online ones with each margin (``margin <m>``, ...), and the recorded
@@ -37,25 +41,26 @@ def selection(task: str, seed: int, margins: list[float]) -> dict[str, float]:
     """
     from stable_baselines3 import TD3
 
-    run = find_run(f"ibrl-{task}", seed)
+    run = find_run(f"{method}-{task}", seed)
     if not run.finished(RESULTS):
-        raise ValueError(f"the IBRL run of {task} seed {seed} is not finished under {RESULTS}")
+        raise ValueError(f"the {method} run of {task} seed {seed} is not finished under {RESULTS}")
     model = TD3.load(run.run_dir(RESULTS) / f"{run.env_id}.zip", device="cpu")
     policy: Any = model.policy
-    envs = make_envs(task, N_CURVE, "ibrl")
+    envs = make_envs(task, N_CURVE, method)
     rules = [("online", False, 0.0), ("target", True, 0.0)] + [(f"margin {m:g}", False, m) for m in margins]
     result = {}
     for name, target, margin in rules:
         policy.act_with_target_critics, policy.act_margin = target, margin
         result[name], result[f"{name}_il_share"] = acting_success(model, envs, N_FINAL, FINAL_SEED)
-    recorded = json.loads(curve_path("ibrl", task, seed).read_text())
+    recorded = json.loads(curve_path(method, task, seed).read_text())
     result.update(recorded=recorded["final"], il_only=recorded["il_only"])
     return result
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--tasks", nargs="+", required=True, help="Meta-World tasks with finished IBRL runs")
+    parser.add_argument("--method", choices=["ibrl", "gated"], default="ibrl", help="the grid's method")
+    parser.add_argument("--tasks", nargs="+", required=True, help="Meta-World tasks with finished runs of it")
     parser.add_argument("--seeds", type=int, nargs="+", default=[1], help="the runs' seeds (each must be finished)")
     parser.add_argument("--margins", type=float, nargs="*", default=[], help="act_margin values to evaluate too")
     args = parser.parse_args()
@@ -70,7 +75,7 @@ def main() -> None:
     for task in args.tasks:
         for seed in args.seeds:
             start = time.perf_counter()
-            r = selection(task, seed, args.margins)
+            r = selection(task, seed, args.margins, args.method)
             cells = [f"{r[name]:.2f} (IL share {r[f'{name}_il_share']:.2f})" for name in names]
             print(f"| {task} | {seed} | {' | '.join(cells)} | {r['recorded']:.2f} | {r['il_only']:.2f} |", flush=True)
             print(f"{task} seed {seed}: {time.perf_counter() - start:.0f} s", file=sys.stderr)
