@@ -49,9 +49,12 @@ def main() -> None:
         print(f"{label} seed {args.seed}: final {data['final']:.2f}, peak {max(data['success']):.2f} -> {path}")
 
     path = RECORDED / "pilots" / f"{label}-seed{args.seed}.json"
-    if path.exists() and json.loads(path.read_text()).get("entry") == settings:
-        print(f"{label} seed {args.seed}: kept in {path}")
-        return
+    if path.exists():
+        if json.loads(path.read_text()).get("entry") == settings:
+            print(f"{label} seed {args.seed}: kept in {path}")
+            return
+        # the name keys both the kept curve and the run folder: going on would retrain and overwrite another pilot
+        parser.error(f"{path} keeps pilot {args.name!r} with other settings: give this variant another name")
     print(run_all([run], ROOT, -1, n_jobs=1, after=None))
     if run.finished(ROOT):
         record(run)
