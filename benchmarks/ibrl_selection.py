@@ -70,13 +70,14 @@ def main() -> None:
         parser.error(str(error))
     names = ["online", "target"] + [f"margin {m:g}" for m in args.margins]
     header = ["online critics (shipped)", "target critics", *(f"online, act_margin {m:g}" for m in args.margins)]
-    print(f"| task | seed | {' | '.join(header)} | recorded final | IL policy alone |")
+    alone, share = ("scripted policy alone", "base share") if args.method == "gated" else ("IL policy alone", "IL share")
+    print(f"| task | seed | {' | '.join(header)} | recorded final | {alone} |")
     print("|---|---|" + "---|" * (len(header) + 2))
     for task in args.tasks:
         for seed in args.seeds:
             start = time.perf_counter()
             r = selection(task, seed, args.margins, args.method)
-            cells = [f"{r[name]:.2f} (IL share {r[f'{name}_il_share']:.2f})" for name in names]
+            cells = [f"{r[name]:.2f} ({share} {r[f'{name}_il_share']:.2f})" for name in names]
             print(f"| {task} | {seed} | {' | '.join(cells)} | {r['recorded']:.2f} | {r['il_only']:.2f} |", flush=True)
             print(f"{task} seed {seed}: {time.perf_counter() - start:.0f} s", file=sys.stderr)
 
