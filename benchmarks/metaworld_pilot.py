@@ -38,6 +38,14 @@ def main() -> None:
             parser.error(f"--set {item!r}: KEY=VALUE with a key of the entry ({', '.join(settings)})")
         settings[key] = yaml.safe_load(value)
     label = f"{args.name}-{args.task}"
+    path = RECORDED / "pilots" / f"{label}-seed{args.seed}.json"
+    if path.exists():
+        if json.loads(path.read_text()).get("entry") == settings:
+            print(f"{label} seed {args.seed}: kept in {path}")
+            return
+        # the name keys the kept curve, the variant's YAML and the run folder: going on (or writing the YAML)
+        # would retrain over another pilot and overwrite its record
+        parser.error(f"{path} keeps pilot {args.name!r} with other settings: give this variant another name")
     conf = write_variant(ROOT / "confs" / f"{label}.yml", env_id(args.task), settings)
     n_timesteps = PARTS["ibrl" if args.task in IBRL_TASKS else "more"][1]
     run = Run("td3", env_id(args.task), conf, args.seed, n_timesteps, label, extra=("--save-freq", str(SAVE_FREQ)))
@@ -48,13 +56,6 @@ def main() -> None:
         path.write_text(json.dumps(data))
         print(f"{label} seed {args.seed}: final {data['final']:.2f}, peak {max(data['success']):.2f} -> {path}")
 
-    path = RECORDED / "pilots" / f"{label}-seed{args.seed}.json"
-    if path.exists():
-        if json.loads(path.read_text()).get("entry") == settings:
-            print(f"{label} seed {args.seed}: kept in {path}")
-            return
-        # the name keys both the kept curve and the run folder: going on would retrain and overwrite another pilot
-        parser.error(f"{path} keeps pilot {args.name!r} with other settings: give this variant another name")
     print(run_all([run], ROOT, -1, n_jobs=1, after=None))
     if run.finished(ROOT):
         record(run)
