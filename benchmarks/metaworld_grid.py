@@ -168,6 +168,47 @@ def record(run: Run) -> None:
     path.write_text(json.dumps(data))
 
 
+def pilot_path(name: str, task: str, seed: int) -> Path:
+    """Where :mod:`metaworld_pilot` keeps a pilot's curve in git (the name keys it, not the method)."""
+    return RECORDED / "pilots" / f"{name}-{task}-seed{seed}.json"
+
+
+def adopt(name: str, method: str) -> list[str]:
+    """Keep as the grid's curves those of pilot ``name`` that ran the method's current YAML entry.
+
+    A pilot trains and is evaluated as the grid's run of the same entry, task and seed is (stock ``rl_zoo3.train``,
+    the part's env steps and checkpoints, :func:`evaluate`), so once a shipped entry has been changed to a
+    variant, that variant's pilots are the grid's runs of it and need not run again. A pilot of another entry, one
+    without its proposals' curves (:func:`complete`) and a seed the grid already keeps from the current entry are
+    left as they are.
+
+    :param name: the pilot's name
+    :param method: the method key (:data:`METHODS`) whose YAML the pilot varied
+    :return: one line per pilot curve of the grid's tasks and seeds, saying what became of it
+    """
+    lines = []
+    for tasks, _, n_seeds, _ in PARTS.values():
+        for task in tasks:
+            entry = shipped_entry(method, task)
+            for seed in range(1, n_seeds + 1):
+                source = pilot_path(name, task, seed)
+                if not source.exists():
+                    continue
+                data = json.loads(source.read_text())
+                target = curve_path(method, task, seed)
+                if data.get("entry") != entry:
+                    lines.append(f"{source.name}: ran another entry than {METHODS[method][1]}'s now, not adopted")
+                elif complete(kept(method, task, seed), method):
+                    lines.append(f"{source.name}: {target} already keeps a curve of this entry, left as it is")
+                elif not complete(data, method):
+                    lines.append(f"{source.name}: no proposal curves, not adopted")
+                else:
+                    target.parent.mkdir(parents=True, exist_ok=True)
+                    target.write_text(json.dumps(data))
+                    lines.append(f"{source.name}: adopted as {target}")
+    return lines
+
+
 def evaluate(run: Run, root: Path, task: str, method: str, data: dict[str, Any] | None = None) -> dict[str, Any]:
     """The grid's evaluation of a finished run (its checkpoints on N_CURVE held-out placements, the final model on
     N_FINAL others); an IBRL or gated run also gets :func:`ibrl_proposals.proposal_curves` on the same placements.

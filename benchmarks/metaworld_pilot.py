@@ -6,7 +6,10 @@ trains ``rl_zoo3.train`` on the entry of ``--method``'s YAML (``td3_metaworld_de
 placements of :mod:`metaworld_grid`. The run lives under ``benchmarks/results/metaworld_pilots`` (ignored by
 git, resumable: a finished run is only evaluated, a kept curve of the same entry not even that); the curve is kept in git under
 ``benchmarks/recorded/metaworld/pilots/NAME-TASK-seedN.json`` with the variant's entry. A pilot never enters the
-grid's tables: docs/benchmarks.md writes it up by hand.
+grid's tables: docs/benchmarks.md writes it up by hand, until the shipped entry is changed to the variant:
+``python benchmarks/metaworld_pilot.py NAME --method gated --adopt`` then keeps the pilot's curves of that entry
+as the grid's runs (:func:`metaworld_grid.adopt`: the same training and evaluation), and
+``metaworld_demos.py --report`` reports them.
 """
 
 from __future__ import annotations
@@ -16,8 +19,8 @@ import json
 from pathlib import Path
 
 import yaml
-from metaworld_grid import IBRL_TASKS, METHODS, PARTS, RECORDED, SAVE_FREQ
-from metaworld_grid import env_id, evaluate
+from metaworld_grid import IBRL_TASKS, METHODS, PARTS, SAVE_FREQ
+from metaworld_grid import adopt, env_id, evaluate, pilot_path
 from zoo_runs import Run, run_all, shipped_settings, write_variant
 
 ROOT = Path(__file__).resolve().parent / "results" / "metaworld_pilots"
@@ -30,7 +33,13 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--method", choices=list(METHODS), default="ibrl")
     parser.add_argument("--set", nargs="+", default=[], metavar="KEY=YAML", help="entry keys to replace (YAML values)")
+    parser.add_argument("--adopt", action="store_true", help="keep its curves of --method's shipped entry as the grid's")
     args = parser.parse_args()
+    if args.adopt:
+        if args.set:
+            parser.error("--adopt takes the pilot's kept curves as they are: no --set")
+        print("\n".join(adopt(args.name, args.method)) or f"no curves of pilot {args.name!r} on the grid's tasks and seeds")
+        return
     settings = shipped_settings(METHODS[args.method][1], env_id(args.task))
     for item in args.set:
         key, separator, value = item.partition("=")
@@ -38,7 +47,7 @@ def main() -> None:
             parser.error(f"--set {item!r}: KEY=VALUE with a key of the entry ({', '.join(settings)})")
         settings[key] = yaml.safe_load(value)
     label = f"{args.name}-{args.task}"
-    path = RECORDED / "pilots" / f"{label}-seed{args.seed}.json"
+    path = pilot_path(args.name, args.task, args.seed)
     if path.exists():
         if json.loads(path.read_text()).get("entry") == settings:
             print(f"{label} seed {args.seed}: kept in {path}")

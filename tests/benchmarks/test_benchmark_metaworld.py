@@ -52,6 +52,42 @@ def test_metaworld_curves_are_kept_with_their_entry_and_stale_ones_do_not_count(
     assert kept("td3", "assembly-v3", 1) is None
 
 
+def test_metaworld_pilots_of_the_shipped_entry_are_adopted_as_grid_runs_and_no_others(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import metaworld_grid
+    from metaworld_grid import adopt, curve_path, kept, pilot_path, runs, shipped_entry, to_run
+
+    monkeypatch.setattr(metaworld_grid, "RECORDED", tmp_path / "recorded")
+    entry = shipped_entry("gated", "assembly-v3")
+    curve = {"timesteps": [2500], "success": [0.5], "final": 0.4, "rl_only": [0.3]}
+    assert adopt("variant", "gated") == []
+    pilot_path("variant", "assembly-v3", 1).parent.mkdir(parents=True)
+    pilot_path("variant", "assembly-v3", 1).write_text(json.dumps({**curve, "entry": entry}))
+    pilot_path("variant", "assembly-v3", 2).write_text(json.dumps({**curve, "entry": {**entry, "tau": 0.5}}))
+    pilot_path("variant", "box-close-v3", 1).write_text(json.dumps({"final": 0.1, "entry": entry}))  # no proposals
+    pilot_path("variant", "assembly-v3", 6).write_text(json.dumps({**curve, "entry": entry}))  # not a grid seed
+    pilot_path("other", "assembly-v3", 3).write_text(json.dumps({**curve, "entry": entry}))  # another pilot's
+    lines = adopt("variant", "gated")
+    assert lines == [
+        f"variant-assembly-v3-seed1.json: adopted as {curve_path('gated', 'assembly-v3', 1)}",
+        "variant-assembly-v3-seed2.json: ran another entry than td3_metaworld_gated_residual.yml's now, not adopted",
+        "variant-box-close-v3-seed1.json: no proposal curves, not adopted",
+    ]
+    assert kept("gated", "assembly-v3", 1) == {**curve, "entry": entry}
+    assert [kept("gated", "assembly-v3", seed) for seed in (2, 3, 6)] == [None, None, None]
+    assert not curve_path("gated", "box-close-v3", 1).exists()
+    assert [run.seed for run in to_run(runs("ibrl", ["gated"], 3, ["assembly-v3"]))] == [2, 3]
+    # a second adoption keeps the grid's curve as it is, whatever the pilot's now says
+    pilot_path("variant", "assembly-v3", 1).write_text(json.dumps({**curve, "final": 0.9, "entry": entry}))
+    assert adopt("variant", "gated")[0].endswith("already keeps a curve of this entry, left as it is")
+    assert kept("gated", "assembly-v3", 1) == {**curve, "entry": entry}
+    # the IBRL YAML's entry is another entry: none of these pilots is IBRL's
+    ibrl_lines = adopt("variant", "ibrl")
+    assert len(ibrl_lines) == 3 and all(line.endswith("not adopted") for line in ibrl_lines)
+    assert not (tmp_path / "recorded" / "ibrl").exists()
+
+
 def test_metaworld_gated_curves_need_their_proposals_and_get_their_own_table(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
