@@ -88,6 +88,28 @@ def test_metaworld_pilots_of_the_shipped_entry_are_adopted_as_grid_runs_and_no_o
     assert not (tmp_path / "recorded" / "ibrl").exists()
 
 
+@pytest.mark.parametrize(
+    "arguments, message",
+    [
+        (["--task", "coffee-push"], "argument --task: invalid choice: 'coffee-push'"),
+        (["--set", "learning_rat=1e-3"], "--set 'learning_rat=1e-3': KEY=VALUE with a key of the entry"),
+        (["--set", "learning_rate"], "--set 'learning_rate': KEY=VALUE"),
+        (["--adopt", "--set", "tau=0.5"], "--adopt takes the pilot's kept curves as they are: no --set"),
+    ],
+)
+def test_metaworld_pilot_refuses_a_task_off_the_grid_and_unknown_keys(
+    arguments: list[str], message: str, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import metaworld_pilot
+
+    monkeypatch.setattr(metaworld_pilot, "write_variant", lambda *args: pytest.fail("wrote a variant YAML"))
+    monkeypatch.setattr(metaworld_pilot, "adopt", lambda *args: pytest.fail("adopted"))
+    monkeypatch.setattr("sys.argv", ["metaworld_pilot.py", "cli-check", *arguments])
+    with pytest.raises(SystemExit) as exited:
+        metaworld_pilot.main()
+    assert exited.value.code == 2 and message in capsys.readouterr().err
+
+
 def test_metaworld_gated_curves_need_their_proposals_and_get_their_own_table(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
