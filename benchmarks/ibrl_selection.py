@@ -27,7 +27,7 @@ from typing import Any
 
 from sb3_demos.arguments import check_number
 from ibrl_proposals import acting_success
-from metaworld_grid import FINAL_SEED, N_CURVE, N_FINAL, RESULTS, curve_path, find_run, make_envs
+from metaworld_grid import FINAL_SEED, N_CURVE, N_FINAL, RESULTS, TASKS, curve_path, find_run, make_envs
 
 
 def selection(task: str, seed: int, margins: list[float], method: str = "ibrl") -> dict[str, float]:
@@ -60,7 +60,7 @@ def selection(task: str, seed: int, margins: list[float], method: str = "ibrl") 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--method", choices=["ibrl", "gated"], default="ibrl", help="the grid's method")
-    parser.add_argument("--tasks", nargs="+", required=True, help="Meta-World tasks with finished runs of it")
+    parser.add_argument("--tasks", nargs="+", choices=TASKS, required=True, help="Meta-World tasks with finished runs of it")
     parser.add_argument("--seeds", type=int, nargs="+", default=[1], help="the runs' seeds (each must be finished)")
     parser.add_argument("--margins", type=float, nargs="*", default=[], help="act_margin values to evaluate too")
     args = parser.parse_args()

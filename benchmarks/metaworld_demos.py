@@ -46,7 +46,7 @@ import sys
 import time
 
 from metaworld_grid import (
-    CLONE_SIZES, EXPERT_SEED, IBRL_TASKS, METHODS, N_EXPERT, PARTS, RECORDED, RESULTS, env_id, find_run, make_envs,
+    CLONE_SIZES, EXPERT_SEED, IBRL_TASKS, METHODS, N_EXPERT, PARTS, RECORDED, RESULTS, TASKS, env_id, find_run, make_envs,
     record, runs, shipped_entry, to_run,
 )  # fmt: skip
 from metaworld_report import write_report
@@ -126,7 +126,7 @@ def main() -> None:
     parser.add_argument("--methods", nargs="+", choices=list(METHODS), default=list(METHODS))
     parser.add_argument("--seeds", type=int, default=None, help="seeds 1..N (default: the part's 5 or 3)")
     parser.add_argument("--first-seed", type=int, default=1, help="start at this seed (two lanes on one task's seeds)")
-    parser.add_argument("--tasks", nargs="+", default=None, help="only these tasks of the parts (a pilot)")
+    parser.add_argument("--tasks", nargs="+", choices=TASKS, default=None, help="only these tasks of the parts (a pilot)")
     parser.add_argument("--n-jobs", type=int, default=2)
     parser.add_argument("--report", action="store_true", help="only write the sections and the figure from what is kept")
     parser.add_argument("--record-run", nargs=2, metavar=("LABEL", "SEED"), help=argparse.SUPPRESS)  # record_apart's

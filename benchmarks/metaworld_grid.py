@@ -24,6 +24,7 @@ MORE_TASKS = (
     "reach-v3", "push-v3", "pick-place-v3", "door-open-v3", "drawer-open-v3", "hammer-v3", "peg-insert-side-v3",
     "disassemble-v3",
 )  # fmt: skip
+TASKS = IBRL_TASKS + MORE_TASKS  # the task names every script takes
 PARTS = {"ibrl": (IBRL_TASKS, 40_000, 5, 3), "more": (MORE_TASKS, 50_000, 3, 10)}  # tasks, steps, seeds, demos
 METHODS = {
     "td3": ("TD3 (vanilla)", "td3_metaworld.yml"),

@@ -19,7 +19,7 @@ import json
 from pathlib import Path
 
 import yaml
-from metaworld_grid import IBRL_TASKS, METHODS, MORE_TASKS, PARTS, SAVE_FREQ
+from metaworld_grid import IBRL_TASKS, METHODS, PARTS, SAVE_FREQ, TASKS
 from metaworld_grid import adopt, env_id, evaluate, pilot_path
 from zoo_runs import Run, run_all, shipped_settings, write_variant
 
@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parent / "results" / "metaworld_pilots"
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("name", help="the pilot's name (a folder and file name)")
-    parser.add_argument("--task", choices=IBRL_TASKS + MORE_TASKS, default="assembly-v3")
+    parser.add_argument("--task", choices=TASKS, default="assembly-v3")
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--method", choices=list(METHODS), default="ibrl")
     parser.add_argument("--set", nargs="+", default=[], metavar="KEY=YAML", help="entry keys to replace (YAML values)")

@@ -110,6 +110,23 @@ def test_metaworld_pilot_refuses_a_task_off_the_grid_and_unknown_keys(
     assert exited.value.code == 2 and message in capsys.readouterr().err
 
 
+@pytest.mark.parametrize(
+    "script, work, arguments",
+    [("metaworld_demos", "write_report", ["--report"]), ("ibrl_selection", "selection", [])],
+)
+def test_metaworld_scripts_refuse_a_task_off_the_grid(
+    script: str, work: str, arguments: list[str], monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import importlib
+
+    module = importlib.import_module(script)
+    monkeypatch.setattr(module, work, lambda *args: pytest.fail(f"{script} went on to {work}"))
+    monkeypatch.setattr("sys.argv", [f"{script}.py", *arguments, "--tasks", "coffee-push"])
+    with pytest.raises(SystemExit) as exited:
+        module.main()
+    assert exited.value.code == 2 and "argument --tasks: invalid choice: 'coffee-push'" in capsys.readouterr().err
+
+
 def test_metaworld_gated_curves_need_their_proposals_and_get_their_own_table(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
