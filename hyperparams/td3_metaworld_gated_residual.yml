@@ -3,8 +3,11 @@
 # there, but acting and the TD target take, per state, whichever the critics value more of the
 # actor's correction and no correction (the scripted policy alone): IBRL's selection with the base
 # as the IL proposal, so the base keeps acting where the critics do not yet value a correction
-# above it. Like the residual it queries the scripted policy at every step (not a few-demonstration
-# method). Nothing else differs from td3_metaworld_residual.yml.
+# above it; with act_margin=0.02 (IBRL's margin) acting (not the TD target) takes the correction
+# only where the critics value it 0.02 above none. Like the residual it queries the scripted
+# policy at every step (not a few-demonstration method). Nothing but the policy and its act_margin
+# differs from td3_metaworld_residual.yml. The margin was measured on IBRL's four tasks
+# (docs/benchmarks.md); the eight more tasks' entries carry it, unmeasured.
 
 MetaWorld-assembly-v3: &td3-metaworld-gated-residual
   n_timesteps: 40000
@@ -23,7 +26,7 @@ MetaWorld-assembly-v3: &td3-metaworld-gated-residual
   n_steps: 3
   noise_type: "normal"
   noise_std: 0.5
-  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None, act_margin=0.02)"
   env_wrapper:
     - sb3_demos.ResidualActionWrapper:
         base: metaworld

@@ -147,12 +147,16 @@ def test_the_residual_yaml_changes_only_what_the_residual_needs(repo: Path) -> N
         assert other == expected, env_id
 
 
-def test_the_gated_residual_yaml_is_the_residual_yaml_with_the_gated_policy(repo: Path) -> None:
+def test_the_gated_residual_yaml_is_the_residual_yaml_with_the_gated_policy_and_its_margin(repo: Path) -> None:
     residual = yaml.safe_load((repo / "hyperparams" / "td3_metaworld_residual.yml").read_text())
     gated = yaml.safe_load((repo / "hyperparams" / "td3_metaworld_gated_residual.yml").read_text())
     assert set(gated) == set(residual)
     for env_id, settings in residual.items():
-        assert gated[env_id] == {**settings, "policy": "sb3_demos.GatedResidualTD3Policy"}, env_id
+        kwargs = settings["policy_kwargs"]
+        assert kwargs.endswith(")"), env_id
+        margin = kwargs[:-1] + ", act_margin=0.02)"
+        expected = {**settings, "policy": "sb3_demos.GatedResidualTD3Policy", "policy_kwargs": margin}
+        assert gated[env_id] == expected, env_id
 
 
 @pytest.mark.parametrize("conf", ["td3_metaworld_residual.yml", "td3_metaworld_gated_residual.yml"])
