@@ -72,22 +72,48 @@ def run_env() -> dict[str, str]:
     return {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy", "OMP_NUM_THREADS": "1"}
 
 
+class Child:
+    """``python -m module *args`` in ``cwd`` with ``env``, started (see the module docstring) and not waited for.
+
+    :meth:`communicate` and :attr:`returncode` behave as :class:`subprocess.Popen`'s with ``stdout`` and
+    ``stderr`` piped and ``text=True``: several runs can go at once (two workers of one study, say).
+    """
+
+    def __init__(self, module: str, args: list[str], cwd: Path, env: dict[str, str]) -> None:
+        self.args = [sys.executable, "-m", module, *args]
+        self._folder = tempfile.TemporaryDirectory()
+        self._outputs = [os.path.join(self._folder.name, name) for name in ("stdout", "stderr")]
+        self._process = _CONTEXT.Process(target=_main, args=(module, args, str(cwd), env, *self._outputs, _base_path()))
+        self._process.start()
+
+    @property
+    def returncode(self) -> int | None:
+        return self._process.exitcode
+
+    def communicate(self, timeout: float | None = None) -> tuple[str, str]:
+        """Wait for the run to end and return its output.
+
+        :raises subprocess.TimeoutExpired: after ``timeout`` seconds (the child is killed)
+        """
+        self._process.join(timeout)
+        if self._process.exitcode is None:
+            self._process.kill()
+            self._process.join()
+            self._folder.cleanup()
+            raise subprocess.TimeoutExpired(self.args, timeout or 0.0)
+        stdout, stderr = (Path(path).read_text(encoding="utf-8", errors="replace") for path in self._outputs)
+        self._folder.cleanup()
+        return stdout, stderr
+
+
 def run_module(
     module: str, args: list[str], cwd: Path, env: dict[str, str], timeout: float = 600
 ) -> subprocess.CompletedProcess[str]:
-    """Run ``python -m module *args`` in ``cwd`` with ``env`` (see the module docstring).
+    """Run ``python -m module *args`` in ``cwd`` with ``env`` (see the module docstring) and wait for it.
 
     :return: the exit code and captured output, as :func:`subprocess.run` with ``capture_output=True, text=True``
     :raises subprocess.TimeoutExpired: after ``timeout`` seconds (the child is killed)
     """
-    with tempfile.TemporaryDirectory() as folder:
-        stdout, stderr = os.path.join(folder, "stdout"), os.path.join(folder, "stderr")
-        process = _CONTEXT.Process(target=_main, args=(module, args, str(cwd), env, stdout, stderr, _base_path()))
-        process.start()
-        process.join(timeout)
-        if process.exitcode is None:
-            process.kill()
-            process.join()
-            raise subprocess.TimeoutExpired([module, *args], timeout)
-        output = [Path(path).read_text(encoding="utf-8", errors="replace") for path in (stdout, stderr)]
-    return subprocess.CompletedProcess([sys.executable, "-m", module, *args], process.exitcode, *output)
+    child = Child(module, args, cwd, env)
+    stdout, stderr = child.communicate(timeout)
+    return subprocess.CompletedProcess(child.args, child.returncode, stdout, stderr)

@@ -7,7 +7,6 @@ import os
 import shutil
 import socket
 import subprocess
-import sys
 import tempfile
 import time
 from collections.abc import Iterator
@@ -17,7 +16,7 @@ from typing import Any
 import optuna
 import pytest
 import yaml
-from launcher import run_module
+from launcher import Child, run_env, run_module
 
 import sb3_demos_envs  # noqa: F401  (registers the ids)
 
@@ -113,11 +112,11 @@ def test_demo_search_space_in_the_yaml(tmp_path: Path) -> None:
     assert manager.search_space == {}
 
 
-def tune(cwd: Path, *args: str) -> subprocess.Popen[str]:
-    env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    command = [sys.executable, "-m", "sb3_demos.cli", "tune", "--algo", "td3", "--env", ENV_ID,
-               "--conf-file", str(REPO / "hyperparams" / "td3_ddpgfd.yml"), "--eval-episodes", "1", *args]  # fmt: skip
-    return subprocess.Popen(command, cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+def tune(cwd: Path, *args: str) -> Child:
+    """``python -m sb3_demos.cli tune ...`` in ``cwd``, started from the test worker's fork server (tests/launcher.py)."""
+    arguments = ["tune", "--algo", "td3", "--env", ENV_ID, "--conf-file", str(REPO / "hyperparams" / "td3_ddpgfd.yml"),
+                 "--eval-episodes", "1", *args]  # fmt: skip
+    return Child("sb3_demos.cli", arguments, cwd, run_env())
 
 
 def test_errors_before_any_trial(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
