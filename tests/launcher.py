@@ -95,15 +95,16 @@ class Child:
 
         :raises subprocess.TimeoutExpired: after ``timeout`` seconds (the child is killed)
         """
-        self._process.join(timeout)
-        if self._process.exitcode is None:
-            self._process.kill()
-            self._process.join()
+        try:
+            self._process.join(timeout)
+            if self._process.exitcode is None:
+                self._process.kill()
+                self._process.join()
+                raise subprocess.TimeoutExpired(self.args, timeout or 0.0)
+            stdout, stderr = (Path(path).read_text(encoding="utf-8", errors="replace") for path in self._outputs)
+            return stdout, stderr
+        finally:
             self._folder.cleanup()
-            raise subprocess.TimeoutExpired(self.args, timeout or 0.0)
-        stdout, stderr = (Path(path).read_text(encoding="utf-8", errors="replace") for path in self._outputs)
-        self._folder.cleanup()
-        return stdout, stderr
 
 
 def run_module(
