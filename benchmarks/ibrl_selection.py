@@ -2,6 +2,7 @@
 
     python benchmarks/ibrl_selection.py --tasks reach-v3 push-v3 --seeds 1 2 --margins 0.02 0.05
     python benchmarks/ibrl_selection.py --method gated --tasks stick-pull-v3 --seeds 3 4 5 --margins 0.02
+    python benchmarks/ibrl_selection.py --method gated --pilot gated-margin-utd1 --tasks stick-pull-v3 --margins 0.01
 
 :class:`sb3_demos.IBRLTD3Policy` acts with whichever of its RL actor's and its IL policy's actions the
 critics value more: the online critics by default, the target ones with ``act_with_target_critics=True``
@@ -14,7 +15,9 @@ folders under ``benchmarks/results/metaworld``, ignored by git, so only on the d
 evaluates it with each rule on the grid's 100 final held-out placements (reset seeds 30 000 ..),
 deterministic, with the IL proposal's share of the choices: the online critics (the shipped rule), the
 target critics, and the online critics with each margin. Nothing is trained: it measures the selection
-rule of one trained model, not training with that rule acting.
+rule of one trained model, not training with that rule acting. With ``--pilot NAME`` the models are those of
+:mod:`metaworld_pilot`'s runs of that name (under ``benchmarks/results/metaworld_pilots``), which are
+evaluated on the same placements.
 """
 
 from __future__ import annotations
@@ -27,24 +30,34 @@ from typing import Any
 
 from sb3_demos.arguments import check_number
 from ibrl_proposals import acting_success
-from metaworld_grid import FINAL_SEED, N_CURVE, N_FINAL, RESULTS, TASKS, curve_path, find_run, make_envs
+from metaworld_grid import FINAL_SEED, N_CURVE, N_FINAL, RESULTS, TASKS, curve_path, env_id, find_run, make_envs
+from metaworld_grid import pilot_path
+from metaworld_pilot import ROOT as PILOT_RESULTS
 
 
-def selection(task: str, seed: int, margins: list[float], method: str = "ibrl") -> dict[str, float]:
+def selection(task: str, seed: int, margins: list[float], method: str = "ibrl", pilot: str | None = None) -> dict[str, float]:
     """The final model of the grid's IBRL (or gated residual) run of ``task`` and ``seed``, acting with each rule.
 
     :param method: ``ibrl`` or ``gated`` (the base, the scripted policy, is then the IL proposal)
     :param margins: the ``act_margin`` values to evaluate with the online critics
+    :param pilot: the name of a :mod:`metaworld_pilot` variant of the method's entry whose run to take instead
     :return: success and IL share with the online critics (``online``, ``online_il_share``), the target
         ones (``target``, ...) and the online ones with each margin (``margin <m>``, ...), and the recorded
         final success (``recorded``) and IL policy alone's (``il_only``)
     """
     from stable_baselines3 import TD3
 
-    run = find_run(f"{method}-{task}", seed)
-    if not run.finished(RESULTS):
-        raise ValueError(f"the {method} run of {task} seed {seed} is not finished under {RESULTS}")
-    model = TD3.load(run.run_dir(RESULTS) / f"{run.env_id}.zip", device="cpu")
+    if pilot is None:
+        run = find_run(f"{method}-{task}", seed)
+        if not run.finished(RESULTS):
+            raise ValueError(f"the {method} run of {task} seed {seed} is not finished under {RESULTS}")
+        path, kept = run.run_dir(RESULTS) / f"{run.env_id}.zip", curve_path(method, task, seed)
+    else:  # metaworld_pilot's run folder: logs/<name>-<task>/seed<n>, the model saved once it has finished
+        run_dir = PILOT_RESULTS / "logs" / f"{pilot}-{task}" / f"seed{seed}" / "td3" / f"{env_id(task)}_1"
+        path, kept = run_dir / f"{env_id(task)}.zip", pilot_path(pilot, task, seed)
+        if not path.is_file() or not kept.is_file():
+            raise ValueError(f"pilot {pilot!r} of {task} seed {seed} has no finished, evaluated run ({path})")
+    model = TD3.load(path, device="cpu")
     policy: Any = model.policy
     envs = make_envs(task, N_CURVE, method)
     rules = [("online", False, 0.0), ("target", True, 0.0)] + [(f"margin {m:g}", False, m) for m in margins]
@@ -52,7 +65,7 @@ def selection(task: str, seed: int, margins: list[float], method: str = "ibrl") 
     for name, target, margin in rules:
         policy.act_with_target_critics, policy.act_margin = target, margin
         result[name], result[f"{name}_il_share"] = acting_success(model, envs, N_FINAL, FINAL_SEED)
-    recorded = json.loads(curve_path(method, task, seed).read_text())
+    recorded = json.loads(kept.read_text())
     result.update(recorded=recorded["final"], il_only=recorded["il_only"])
     return result
 
@@ -63,6 +76,7 @@ def main() -> None:
     parser.add_argument("--tasks", nargs="+", choices=TASKS, required=True, help="Meta-World tasks with finished runs of it")
     parser.add_argument("--seeds", type=int, nargs="+", default=[1], help="the runs' seeds (each must be finished)")
     parser.add_argument("--margins", type=float, nargs="*", default=[], help="act_margin values to evaluate too")
+    parser.add_argument("--pilot", metavar="NAME", help="take the runs of this metaworld_pilot.py variant instead")
     args = parser.parse_args()
     try:  # the policy's own check of act_margin (selection() sets the attribute directly)
         args.margins = [check_number("act_margin", m) for m in args.margins]
@@ -76,7 +90,7 @@ def main() -> None:
     for task in args.tasks:
         for seed in args.seeds:
             start = time.perf_counter()
-            r = selection(task, seed, args.margins, args.method)
+            r = selection(task, seed, args.margins, args.method, args.pilot)
             cells = [f"{r[name]:.2f} ({share} {r[f'{name}_il_share']:.2f})" for name in names]
             print(f"| {task} | {seed} | {' | '.join(cells)} | {r['recorded']:.2f} | {r['il_only']:.2f} |", flush=True)
             print(f"{task} seed {seed}: {time.perf_counter() - start:.0f} s", file=sys.stderr)

@@ -269,3 +269,18 @@ def test_metaworld_figure_draws_the_kept_curves_and_nothing_without_them(
         path.write_text(json.dumps({**curve, "entry": shipped_entry(method, "assembly-v3")}))
     assert figure(["ibrl"]) is True
     assert (tmp_path / "metaworld.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_ibrl_selection_of_a_pilot_needs_its_finished_evaluated_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import ibrl_selection
+    import metaworld_grid
+
+    monkeypatch.setattr(ibrl_selection, "PILOT_RESULTS", tmp_path / "pilots")
+    monkeypatch.setattr(metaworld_grid, "RECORDED", tmp_path / "recorded")
+    run_dir = tmp_path / "pilots" / "logs" / "variant-stick-pull-v3" / "seed2" / "td3" / "MetaWorld-stick-pull-v3_1"
+    with pytest.raises(ValueError, match="pilot 'variant' of stick-pull-v3 seed 2 has no finished, evaluated run"):
+        ibrl_selection.selection("stick-pull-v3", 2, [0.02], "gated", pilot="variant")
+    run_dir.mkdir(parents=True)
+    (run_dir / "MetaWorld-stick-pull-v3.zip").write_bytes(b"")  # trained, but its curve not kept yet
+    with pytest.raises(ValueError, match="has no finished, evaluated run"):
+        ibrl_selection.selection("stick-pull-v3", 2, [0.02], "gated", pilot="variant")
