@@ -30,9 +30,9 @@ from typing import Any
 
 from sb3_demos.arguments import check_number
 from ibrl_proposals import acting_success
-from metaworld_grid import FINAL_SEED, N_CURVE, N_FINAL, RESULTS, TASKS, curve_path, env_id, find_run, make_envs
-from metaworld_grid import pilot_path
+from metaworld_grid import FINAL_SEED, N_CURVE, N_FINAL, RESULTS, TASKS, curve_path, find_run, make_envs, pilot_path
 from metaworld_pilot import ROOT as PILOT_RESULTS
+from metaworld_pilot import pilot_run
 
 
 def selection(task: str, seed: int, margins: list[float], method: str = "ibrl", pilot: str | None = None) -> dict[str, float]:
@@ -52,10 +52,10 @@ def selection(task: str, seed: int, margins: list[float], method: str = "ibrl", 
         if not run.finished(RESULTS):
             raise ValueError(f"the {method} run of {task} seed {seed} is not finished under {RESULTS}")
         path, kept = run.run_dir(RESULTS) / f"{run.env_id}.zip", curve_path(method, task, seed)
-    else:  # metaworld_pilot's run folder: logs/<name>-<task>/seed<n>, the model saved once it has finished
-        run_dir = PILOT_RESULTS / "logs" / f"{pilot}-{task}" / f"seed{seed}" / "td3" / f"{env_id(task)}_1"
-        path, kept = run_dir / f"{env_id(task)}.zip", pilot_path(pilot, task, seed)
-        if not path.is_file() or not kept.is_file():
+    else:
+        run = pilot_run(pilot, task, seed)
+        path, kept = run.run_dir(PILOT_RESULTS) / f"{run.env_id}.zip", pilot_path(pilot, task, seed)
+        if not run.finished(PILOT_RESULTS) or not kept.is_file():
             raise ValueError(f"pilot {pilot!r} of {task} seed {seed} has no finished, evaluated run ({path})")
     model = TD3.load(path, device="cpu")
     policy: Any = model.policy

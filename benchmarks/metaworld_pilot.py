@@ -26,6 +26,14 @@ from zoo_runs import Run, run_all, shipped_settings, write_variant
 ROOT = Path(__file__).resolve().parent / "results" / "metaworld_pilots"
 
 
+def pilot_run(name: str, task: str, seed: int) -> Run:
+    """The run of pilot ``name`` on ``task`` and ``seed``: its variant YAML in ``ROOT / "confs"``, its folder in ``ROOT``."""
+    label = f"{name}-{task}"
+    n_timesteps = PARTS["ibrl" if task in IBRL_TASKS else "more"][1]
+    conf = ROOT / "confs" / f"{label}.yml"
+    return Run("td3", env_id(task), str(conf), seed, n_timesteps, label, extra=("--save-freq", str(SAVE_FREQ)))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("name", help="the pilot's name (a folder and file name)")
@@ -46,24 +54,22 @@ def main() -> None:
         if not separator or key not in settings:
             parser.error(f"--set {item!r}: KEY=VALUE with a key of the entry ({', '.join(settings)})")
         settings[key] = yaml.safe_load(value)
-    label = f"{args.name}-{args.task}"
+    run = pilot_run(args.name, args.task, args.seed)
     path = pilot_path(args.name, args.task, args.seed)
     if path.exists():
         if json.loads(path.read_text()).get("entry") == settings:
-            print(f"{label} seed {args.seed}: kept in {path}")
+            print(f"{run.label} seed {args.seed}: kept in {path}")
             return
         # the name keys the kept curve, the variant's YAML and the run folder: going on (or writing the YAML)
         # would retrain over another pilot and overwrite its record
         parser.error(f"{path} keeps pilot {args.name!r} with other settings: give this variant another name")
-    conf = write_variant(ROOT / "confs" / f"{label}.yml", env_id(args.task), settings)
-    n_timesteps = PARTS["ibrl" if args.task in IBRL_TASKS else "more"][1]
-    run = Run("td3", env_id(args.task), conf, args.seed, n_timesteps, label, extra=("--save-freq", str(SAVE_FREQ)))
+    write_variant(run.conf_path(), env_id(args.task), settings)
 
     def record(run: Run) -> None:
         data = {**evaluate(run, ROOT, args.task, args.method), "entry": settings}
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps(data))
-        print(f"{label} seed {args.seed}: final {data['final']:.2f}, peak {max(data['success']):.2f} -> {path}")
+        print(f"{run.label} seed {args.seed}: final {data['final']:.2f}, peak {max(data['success']):.2f} -> {path}")
 
     print(run_all([run], ROOT, -1, n_jobs=1, after=None))
     if run.finished(ROOT):
