@@ -4,7 +4,12 @@
 # vanilla TD3 (td3_metaworld.yml) on IBRL's four tasks from 3 demonstrations.
 # It is hyperparams/td3_metaworld_ddpgfd.yml (td3_metaworld.yml's settings plus the same demo
 # buffer) plus a frozen policy cloned from the same demonstrations that proposes an action beside
-# the RL actor; acting and the TD target take the proposal the critics value more. The cloning
+# the RL actor; the TD target takes the proposal the critics value more, and acting takes the RL
+# proposal only where the critics value it at least 0.02 above the IL one (act_margin=0.02, a
+# departure from IBRL's plain rule: with the 0/1 reward one step of delay costs about 0.01 of value,
+# and without the margin the critics hand states to an RL actor that cannot finish them; trained with
+# it, the eight 10-demonstration tasks' mean final success goes from 0.63 to 0.77 over 24 runs, IBRL's
+# four from 0.20 to 0.21 over 20; docs/benchmarks.md, "Meta-World"). The cloning
 # uses every demonstration (no validation split: 3 episodes) for 1000 epochs (one batch each).
 # The IL policy also acts for the warm-up, the 5000 steps before learning_starts (warmup: il,
 # deterministic, no noise: IBRL's 50 warm-up episodes; vanilla acts at random there). From then on
@@ -31,7 +36,7 @@ MetaWorld-assembly-v3:
   target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None, act_margin=0.02)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -67,7 +72,7 @@ MetaWorld-box-close-v3:
   target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None, act_margin=0.02)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -103,7 +108,7 @@ MetaWorld-coffee-push-v3:
   target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None, act_margin=0.02)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -139,7 +144,7 @@ MetaWorld-stick-pull-v3:
   target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None, act_margin=0.02)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -175,7 +180,7 @@ MetaWorld-reach-v3:
   target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None, act_margin=0.02)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -211,7 +216,7 @@ MetaWorld-push-v3:
   target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None, act_margin=0.02)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -247,7 +252,7 @@ MetaWorld-pick-place-v3:
   target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None, act_margin=0.02)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -283,7 +288,7 @@ MetaWorld-door-open-v3:
   target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None, act_margin=0.02)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -319,7 +324,7 @@ MetaWorld-drawer-open-v3:
   target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None, act_margin=0.02)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -355,7 +360,7 @@ MetaWorld-hammer-v3:
   target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None, act_margin=0.02)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -391,7 +396,7 @@ MetaWorld-peg-insert-side-v3:
   target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None, act_margin=0.02)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25
@@ -427,7 +432,7 @@ MetaWorld-disassemble-v3:
   target_noise_clip: 0.3
   noise_type: "normal"
   noise_std: 0.1
-  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None)"
+  policy_kwargs: "dict(net_arch=[256, 256], critic_layer_norm=True, n_target_critics=None, act_margin=0.02)"
   replay_buffer_class: "get_class_by_name('sb3_demos.DemoReplayBuffer')"
   replay_buffer_kwargs:
     demo_ratio: 0.25

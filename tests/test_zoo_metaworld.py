@@ -55,19 +55,21 @@ def test_the_demos_yaml_ibrl_collects_3_scripted_demos_trains_and_enjoys(repo: P
 
 def test_the_demo_yamls_add_only_the_demonstrations_to_the_vanilla_one(repo: Path) -> None:
     vanilla = yaml.safe_load((repo / "hyperparams" / "td3_metaworld.yml").read_text())
-    for name, extra_policy in (
-        ("td3_metaworld_ddpgfd.yml", "sb3_demos.RLPDTD3Policy"),
-        ("td3_metaworld_demos.yml", "sb3_demos.IBRLTD3Policy"),  # the best found: IBRL
+    for name, extra_policy, margin in (
+        ("td3_metaworld_ddpgfd.yml", "sb3_demos.RLPDTD3Policy", ""),
+        ("td3_metaworld_demos.yml", "sb3_demos.IBRLTD3Policy", ", act_margin=0.02"),  # the best found: IBRL, with a margin
     ):
         with_demos = yaml.safe_load((repo / "hyperparams" / name).read_text())
         assert set(with_demos) == set(vanilla) and len(vanilla) == 12
         for env_id, settings in vanilla.items():
             other = dict(with_demos[env_id])
             assert other.pop("policy") == extra_policy
+            assert settings["policy_kwargs"].endswith(")"), env_id
+            assert other.pop("policy_kwargs") == settings["policy_kwargs"][:-1] + margin + ")", env_id
             kwargs = other.pop("replay_buffer_kwargs")
             assert other.pop("replay_buffer_class") == "get_class_by_name('sb3_demos.DemoReplayBuffer')"
             other.pop("callback")
-            expected = {key: value for key, value in settings.items() if key not in ("policy", "n_steps")}
+            expected = {key: value for key, value in settings.items() if key not in ("policy", "policy_kwargs", "n_steps")}
             assert other == expected, env_id
             assert kwargs["n_steps"] == settings["n_steps"] and kwargs["gamma"] == settings["gamma"]
             n_demos = 3 if settings["n_timesteps"] == 40_000 else 10
