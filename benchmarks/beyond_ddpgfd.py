@@ -83,7 +83,7 @@ def evaluate(run: Run, root: Path, checkpoints: list[int], n_fixed: int, n_held_
         batched_success(TD3.load(run.run_dir(root) / f"rl_model_{step}_steps.zip"), envs, n_fixed, FIXED_SEED)
         for step in checkpoints
     ]
-    final = TD3.load(run.run_dir(root) / f"{ENV_ID}.zip")
+    final = TD3.load(run.model_path(root))
     result = {
         "curve": curve,
         "final_fixed": batched_success(final, envs, n_fixed, FIXED_SEED),

@@ -71,7 +71,7 @@ def proposal_curves(
         policy: Any = model.policy
         rl_only.append(batched_success(Proposal(policy, "rl"), envs, *curve))
         il_share.append(acting_success(model, envs, *curve)[1])
-    last: Any = TD3.load(folder / f"{run.env_id}.zip", device="cpu").policy
+    last: Any = TD3.load(run.model_path(root), device="cpu").policy
     return {
         "rl_only": rl_only,
         "il_share": il_share,

@@ -48,16 +48,14 @@ def selection(task: str, seed: int, margins: list[float], method: str = "ibrl", 
     from stable_baselines3 import TD3
 
     if pilot is None:
-        run = find_run(f"{method}-{task}", seed)
-        if not run.finished(RESULTS):
-            raise ValueError(f"the {method} run of {task} seed {seed} is not finished under {RESULTS}")
-        path, kept = run.run_dir(RESULTS) / f"{run.env_id}.zip", curve_path(method, task, seed)
+        run, root, kept = find_run(f"{method}-{task}", seed), RESULTS, curve_path(method, task, seed)
+        if not run.finished(root):
+            raise ValueError(f"the {method} run of {task} seed {seed} is not finished under {root}")
     else:
-        run = pilot_run(pilot, task, seed)
-        path, kept = run.run_dir(PILOT_RESULTS) / f"{run.env_id}.zip", pilot_path(pilot, task, seed)
-        if not run.finished(PILOT_RESULTS) or not kept.is_file():
-            raise ValueError(f"pilot {pilot!r} of {task} seed {seed} has no finished, evaluated run ({path})")
-    model = TD3.load(path, device="cpu")
+        run, root, kept = pilot_run(pilot, task, seed), PILOT_RESULTS, pilot_path(pilot, task, seed)
+        if not run.finished(root) or not kept.is_file():
+            raise ValueError(f"pilot {pilot!r} of {task} seed {seed} has no finished, evaluated run ({run.model_path(root)})")
+    model = TD3.load(run.model_path(root), device="cpu")
     policy: Any = model.policy
     envs = make_envs(task, N_CURVE, method)
     rules = [("online", False, 0.0), ("target", True, 0.0)] + [(f"margin {m:g}", False, m) for m in margins]

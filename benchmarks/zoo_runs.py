@@ -53,6 +53,10 @@ class Run:
     def run_dir(self, root: Path) -> Path:
         return self.log_folder(root) / self.algo / f"{self.env_id}_1"
 
+    def model_path(self, root: Path) -> Path:
+        """The final model rl_zoo3 saves once ``learn`` has returned: ``{env_id}.zip`` in :meth:`run_dir`."""
+        return self.run_dir(root) / f"{self.env_id}.zip"
+
     def finished(self, root: Path) -> bool:
         """rl_zoo3 saved ``{env_id}.zip`` (once ``learn`` returned, i.e. after ``n_timesteps`` steps), from this YAML.
 
@@ -62,7 +66,7 @@ class Run:
         """
         import yaml
 
-        if not (self.run_dir(root) / f"{self.env_id}.zip").is_file():
+        if not self.model_path(root).is_file():
             return False
         ran = self.log_folder(root) / "conf.yml"
         if not ran.exists():
@@ -253,7 +257,7 @@ def checkpoint_success(
     successes = [
         batched_success(TD3.load(folder / f"rl_model_{step}_steps.zip", device="cpu"), envs, *curve) for step in steps
     ]
-    model = TD3.load(folder / f"{run.env_id}.zip", device="cpu")
+    model = TD3.load(run.model_path(root), device="cpu")
     return {
         "timesteps": steps,
         "success": successes,
